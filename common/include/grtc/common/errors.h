@@ -1,0 +1,27 @@
+// Error types and process exit codes shared by every GRTC tool.
+//
+// Library code throws; each tool's main() maps exceptions to these codes, so
+// scripts can tell "bad input" from "planning found nothing" from "a bug".
+#pragma once
+
+#include <stdexcept>
+#include <string>
+
+namespace grtc {
+
+/// Documented exit codes (see each tool's --help and docs/cli.md).
+enum ExitCode : int {
+  kExitOk = 0,          ///< success (for planners: an exact, verified plan)
+  kExitNoSolution = 1,  ///< ran correctly, but found no verified solution
+  kExitBadInput = 2,    ///< a file, flag or value was rejected before work started
+  kExitInternal = 3,    ///< unexpected failure (a bug): please report it
+};
+
+/// Input the user can fix: a missing file, an invalid scene, a bad value.
+/// The message is one line and names the file, element or field at fault.
+class InputError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+}  // namespace grtc

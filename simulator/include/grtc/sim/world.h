@@ -1,0 +1,118 @@
+// One simulated world: an mjData over a shared Scene, owned by one thread.
+//
+// Everything that advances physics goes through applyTwist(), which checks the
+// validity rules at every physics step. Snapshots capture the complete
+// integration state (including the solver warm start), so restore + re-run is
+// bit-exact.
+#pragma once
+
+#include <mujoco/mujoco.h>
+
+#include <memory>
+#include <string_view>
+#include <vector>
+
+#include "grtc/common/angles.h"
+#include "grtc/sim/scene.h"
+
+namespace grtc::sim {
+
+/// A world-frame base twist: m/s, m/s, rad/s.
+struct Twist {
+  double vx = 0.0;
+  double vy = 0.0;
+  double wz = 0.0;
+};
+
+/// Why a state is invalid. Names are stable: results and logs report them.
+enum class Violation {
+  kNone,
+  kRobotTouchesShelf,  ///< a robot geom touches a static obstacle
+  kObjectLeftShelf,    ///< an object's footprint left the shelf interior
+  kObjectTipped,       ///< an object tilted more than the tip limit
+  kPhysicsUnstable,    ///< MuJoCo reported bad accelerations or non-finite state
+};
+std::string_view violationName(Violation v);
+
+struct ValidityLimits {
+  double tip_limit_rad = 0.1;       ///< facts.md: roll or pitch > 0.1 rad
+  double shelf_tolerance_m = 2e-3;  ///< contact penetration allowed against walls
+};
+
+/// Goal object relative to the gripper, and whether it counts as grasped.
+struct GraspStatus {
+  double depth_m = 0.0;    ///< gripper-frame x of the object centre
+  double lateral_m = 0.0;  ///< gripper-frame y of the object centre
+  bool laterally_inside = false;
+  bool depth_inside = false;
+  bool reached() const { return laterally_inside && depth_inside; }
+};
+
+/// Tolerances of the "goal in the gripper" predicate (see docs/physics.md).
+struct GraspTolerance {
+  double lateral_play_m = 2e-3;  ///< allowed beyond exact clearance (contact penetration)
+};
+
+struct RolloutResult {
+  Violation violation = Violation::kNone;
+  int steps = 0;  ///< physics steps taken (stops at the first violation)
+  bool valid() const { return violation == Violation::kNone; }
+};
+
+using Snapshot = std::vector<mjtNum>;
+
+class World {
+ public:
+  explicit World(std::shared_ptr<const Scene> scene, ValidityLimits limits = {});
+  ~World();
+  World(const World&) = delete;
+  World& operator=(const World&) = delete;
+
+  const Scene& scene() const { return *scene_; }
+  const std::shared_ptr<const Scene>& scenePtr() const { return scene_; }
+  const mjModel* model() const { return scene_->model(); }
+  mjData* data() { return data_; }
+  const mjData* data() const { return data_; }
+
+  /// Back to the scene's start state.
+  void reset();
+
+  // Snapshot: time, qpos, qvel, act, qacc_warmstart, ctrl (Scene::snapshotSize()).
+  void saveSnapshot(mjtNum* out) const;
+  void restoreSnapshot(const mjtNum* in);
+  Snapshot snapshot() const;
+  void restore(const Snapshot& s) { restoreSnapshot(s.data()); }
+
+  /// Holds the twist for `duration_s` (rounded to whole physics steps),
+  /// checking validity after every step; stops at the first violation.
+  RolloutResult applyTwist(const Twist& twist, double duration_s);
+  /// One physics step with the current control; returns the violation, if any.
+  Violation step();
+  /// Checks the current state without stepping (positions, tilt, contacts).
+  Violation checkState();
+
+  Pose2 robotPose() const;
+  Pose2 gripperPose() const;
+  Pose2 objectPose(int index) const;
+  /// Tilt of an object's z axis from vertical, radians.
+  double objectTilt(int index) const;
+  GraspStatus graspStatus(const GraspTolerance& tol = {}) const;
+  bool goalReached() const { return graspStatus().reached(); }
+
+  const ValidityLimits& limits() const { return limits_; }
+  /// Physics steps taken since construction (for throughput figures).
+  long long stepCount() const { return step_count_; }
+
+ private:
+  Violation checkPositions() const;
+  Violation checkContacts() const;
+  void setTwist(const Twist& t);
+
+  std::shared_ptr<const Scene> scene_;
+  mjData* data_ = nullptr;
+  ValidityLimits limits_;
+  long long step_count_ = 0;
+  int bad_qacc_warnings_ = 0;
+};
+
+}  // namespace grtc::sim
