@@ -3,7 +3,19 @@ add_library(grtc_sim
   src/scene_spec.cc
   src/scene.cc
   src/mujoco_guard.cc
+  src/grasp.cc
   src/world.cc)
 target_include_directories(grtc_sim PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(grtc_sim PUBLIC grtc_common grtc::mujoco Eigen3::Eigen fmt::fmt spdlog::spdlog)
 grtc_warnings(grtc_sim)
+
+# Scene tools: the random scene generator and top-down pictures (cairo).
+target_sources(grtc_sim PRIVATE
+  src/scene_generator.cc
+  src/scene_render.cc
+  src/plan_overlay.cc)
+target_link_libraries(grtc_sim PRIVATE PkgConfig::CAIRO nlohmann_json::nlohmann_json)
+
+add_executable(grtc-scene apps/grtc_scene_main.cc)
+target_link_libraries(grtc-scene PRIVATE grtc_sim CLI11::CLI11)
+grtc_warnings(grtc-scene)

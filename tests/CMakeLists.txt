@@ -16,3 +16,54 @@ grtc_warnings(grtc_test_support)
 
 grtc_test(sim_tests
   simulator/physics_test.cc)
+grtc_test(validity_tests simulator/validity_test.cc)
+
+grtc_test(planner_tests
+  planner/rtc_planner_test.cc
+  planner/plan_test.cc)
+target_link_libraries(planner_tests PRIVATE grtc_planner)
+
+add_executable(lcmtypes_tests lcm/lcmtypes_test.cc)
+target_link_libraries(lcmtypes_tests PRIVATE grtc_lcmtypes GTest::gtest_main)
+grtc_warnings(lcmtypes_tests)
+gtest_discover_tests(lcmtypes_tests DISCOVERY_TIMEOUT 60)
+
+# Command-line behaviour of grtc-plan: exit codes and messages.
+add_test(NAME grtc_plan_bad_input
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/grtc_plan_bad_input.sh $<TARGET_FILE:grtc-plan> ${GRTC_SOURCE_DIR})
+add_test(NAME grtc_plan_easy
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/grtc_plan_easy.sh $<TARGET_FILE:grtc-plan> $<TARGET_FILE:grtc-scene> ${GRTC_SOURCE_DIR})
+set_tests_properties(grtc_plan_bad_input grtc_plan_easy PROPERTIES TIMEOUT 300)
+
+grtc_test(scene_tests
+  simulator/scene_test.cc)
+
+# CLI exit codes, checked exactly: expect_exit.sh [--stderr REGEX] CODE cmd...
+set(GRTC_EXPECT_EXIT sh ${CMAKE_CURRENT_SOURCE_DIR}/cli/expect_exit.sh)
+set(GRTC_CLI_OUT ${CMAKE_CURRENT_BINARY_DIR}/cli_out)
+file(MAKE_DIRECTORY ${GRTC_CLI_OUT})
+function(grtc_cli_test name)
+  add_test(NAME cli_${name} COMMAND ${GRTC_EXPECT_EXIT} ${ARGN})
+  set_tests_properties(cli_${name} PROPERTIES TIMEOUT 60)
+endfunction()
+set(scene_cli $<TARGET_FILE:grtc-scene>)
+grtc_cli_test(scene_help 0 ${scene_cli} --help)
+grtc_cli_test(scene_generate 0 ${scene_cli} generate --seed 3 --objects 12 --out ${GRTC_CLI_OUT}/seed3.xml)
+grtc_cli_test(scene_render_png 0 ${scene_cli} render ${GRTC_SOURCE_DIR}/scenes/easy.xml --out ${GRTC_CLI_OUT}/easy.png)
+grtc_cli_test(scene_render_svg 0 ${scene_cli} render ${GRTC_SOURCE_DIR}/scenes/bench/scene_01.xml --view shelf --out ${GRTC_CLI_OUT}/scene_01.svg)
+grtc_cli_test(scene_no_subcommand 2 ${scene_cli})
+grtc_cli_test(scene_bad_seed --stderr "^grtc-scene: .*seed" 2 ${scene_cli} generate --seed abc --out ${GRTC_CLI_OUT}/x.xml)
+grtc_cli_test(scene_negative_seed --stderr "^grtc-scene: --seed: must not be negative" 2 ${scene_cli} generate --seed -3 --out ${GRTC_CLI_OUT}/x.xml)
+grtc_cli_test(scene_too_many_objects --stderr "^grtc-scene: .*objects" 2 ${scene_cli} generate --seed 1 --objects 31 --out ${GRTC_CLI_OUT}/x.xml)
+grtc_cli_test(scene_seed_and_easy 2 ${scene_cli} generate --seed 1 --easy --out ${GRTC_CLI_OUT}/x.xml)
+grtc_cli_test(scene_missing_file --stderr "^grtc-scene: scene /nonexistent/scene.xml: cannot open" 2 ${scene_cli} render /nonexistent/scene.xml --out ${GRTC_CLI_OUT}/x.png)
+grtc_cli_test(scene_bad_extension --stderr "^grtc-scene: .*'\\.jpg'" 2 ${scene_cli} render ${GRTC_SOURCE_DIR}/scenes/easy.xml --out ${GRTC_CLI_OUT}/x.jpg)
+grtc_cli_test(scene_bad_plan --stderr "^grtc-scene: plan .*plan_without_states.json: field 'states'" 2 ${scene_cli} render ${GRTC_SOURCE_DIR}/scenes/easy.xml --plan ${CMAKE_CURRENT_SOURCE_DIR}/cli/plan_without_states.json --out ${GRTC_CLI_OUT}/x.png)
+
+# Command-line behaviour of grtc-bench physics: a short run, and bad input.
+set(bench_cli $<TARGET_FILE:grtc-bench>)
+grtc_cli_test(bench_physics_short 0 ${bench_cli} physics --seconds 0.5 --repeats 1 --json)
+grtc_cli_test(bench_physics_scene_file 0 ${bench_cli} physics --scene ${GRTC_SOURCE_DIR}/scenes/bench/scene_01.xml --seconds 0.5 --repeats 1)
+grtc_cli_test(bench_no_subcommand 2 ${bench_cli})
+grtc_cli_test(bench_bad_timestep 2 ${bench_cli} physics --timestep 1)
+grtc_cli_test(bench_not_a_scene --stderr "^grtc-bench: scene .*: invalid MJCF" 2 ${bench_cli} physics --scene ${CMAKE_CURRENT_SOURCE_DIR}/cli/plan_without_states.json)

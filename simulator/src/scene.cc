@@ -7,7 +7,6 @@
 #include <fstream>
 #include <memory>
 #include <mutex>
-#include <sstream>
 
 #include "grtc/common/errors.h"
 #include "grtc/sim/mujoco_guard.h"
@@ -15,13 +14,15 @@
 namespace grtc::sim {
 namespace {
 
-std::string readFile(const std::string& path) {
+void checkReadable(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
   if (!in) throw InputError(fmt::format("scene {}: cannot open file ({})", path, std::strerror(errno)));
-  std::stringstream ss;
-  ss << in.rdbuf();
-  if (in.bad()) throw InputError(fmt::format("scene {}: cannot read file", path));
-  return ss.str();
+}
+
+std::string oneLine(std::string msg) {
+  for (char& c : msg)
+    if (c == '\n') c = ' ';
+  return msg;
 }
 
 // MuJoCo 2.2 only loads XML from a path or a virtual file system.
@@ -36,12 +37,7 @@ mjModel* compileXml(const std::string& xml, const std::string& label) {
   char err[1000] = "";
   mjModel* m = mj_loadXML(vname, vfs.get(), err, sizeof(err));
   mj_deleteVFS(vfs.get());
-  if (!m) {
-    std::string msg = err;
-    for (char& c : msg)
-      if (c == '\n') c = ' ';
-    throw InputError(fmt::format("scene {}: invalid MJCF: {}", label, msg));
-  }
+  if (!m) throw InputError(fmt::format("scene {}: invalid MJCF: {}", label, oneLine(err)));
   return m;
 }
 
@@ -69,7 +65,17 @@ Scene::~Scene() {
 }
 
 std::shared_ptr<const Scene> Scene::loadFile(const std::string& path, const PhysicsConfig& physics) {
-  return loadString(readFile(path), path, physics);
+  checkReadable(path);  // a clearer message than the parser's
+  installMujocoHandlers();
+  std::shared_ptr<Scene> scene(new Scene());
+  scene->label_ = path;
+  scene->physics_ = physics;
+  // From the path itself, so <include> and assets resolve next to the scene.
+  char err[1000] = "";
+  scene->model_ = mj_loadXML(path.c_str(), nullptr, err, sizeof(err));
+  if (!scene->model_) throw InputError(fmt::format("scene {}: invalid MJCF: {}", path, oneLine(err)));
+  scene->index(path);
+  return scene;
 }
 
 std::shared_ptr<const Scene> Scene::loadString(const std::string& xml, const std::string& label,
@@ -101,6 +107,8 @@ void Scene::index(const std::string& label) {
   m->opt.timestep = physics_.timestep_s;
   m->opt.integrator =
       physics_.integrator == PhysicsConfig::Integrator::kImplicit ? mjINT_IMPLICIT : mjINT_EULER;
+  if (physics_.cone != PhysicsConfig::Cone::kAsScene)
+    m->opt.cone = physics_.cone == PhysicsConfig::Cone::kElliptic ? mjCONE_ELLIPTIC : mjCONE_PYRAMIDAL;
   m->opt.iterations = physics_.solver_iterations;
   m->opt.tolerance = physics_.solver_tolerance;
   if (physics_.override_contacts) {
@@ -255,8 +263,6 @@ void Scene::index(const std::string& label) {
   const mjtNum* spos = m->site_pos + 3 * gripper_site_;
   const mjtNum* squat = m->site_quat + 4 * gripper_site_;
   gripper_in_base_ = {spos[0], spos[1], 2.0 * std::atan2(squat[3], squat[0])};
-  if (m->site_bodyid[gripper_site_] != robot_body_)
-    throw InputError(fmt::format("scene {}: site 'gripper' must be on body 'robot'", label));
 
   // Start state checks: objects inside the shelf, none overlapping, robot clear of the shelf.
   for (const auto& o : objects_) {
@@ -270,7 +276,9 @@ void Scene::index(const std::string& label) {
     const std::string n1 = name(m, mjOBJ_GEOM, con.geom1), n2 = name(m, mjOBJ_GEOM, con.geom2);
     if (r1 == GeomRole::kObject && r2 == GeomRole::kObject && con.dist < -1e-3)
       throw InputError(fmt::format("scene {}: objects overlap at start: geoms '{}' and '{}' ({:.1f} mm)", label, n1, n2, -1e3 * con.dist));
-    if ((r1 == GeomRole::kRobot && r2 == GeomRole::kStatic) || (r2 == GeomRole::kRobot && r1 == GeomRole::kStatic))
+    const bool robot_static = (r1 == GeomRole::kRobot && r2 == GeomRole::kStatic) ||
+                              (r2 == GeomRole::kRobot && r1 == GeomRole::kStatic);
+    if (robot_static && con.dist < 0)  // the same rule as World's validity check
       throw InputError(fmt::format("scene {}: robot touches the shelf at start: geoms '{}' and '{}'", label, n1, n2));
   }
 }

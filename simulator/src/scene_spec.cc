@@ -18,7 +18,7 @@ constexpr const char* kHeader = R"(<mujoco model="{name}">
   <!-- {comment} -->
   <!-- GRTC scene: conventions in docs/scenes.md. -->
   <compiler angle="radian"/>
-  <option timestep="0.005" integrator="implicit" solver="Newton" cone="pyramidal" iterations="30"/>
+  <option timestep="0.008" integrator="Euler" solver="Newton" cone="elliptic" iterations="30" tolerance="1e-8"/>
   <size njmax="600" nconmax="150"/>
   <custom>
     <text name="grtc_goal" data="{goal}"/>
@@ -47,7 +47,7 @@ constexpr const char* kRobot = R"(    <body name="robot" pos="{bx} {by} 0">
       <joint name="robot_x" type="slide" axis="1 0 0" limited="false" damping="0"/>
       <joint name="robot_y" type="slide" axis="0 1 0" limited="false" damping="0"/>
       <joint name="robot_yaw" type="hinge" axis="0 0 1" limited="false" damping="0"/>
-      <inertial pos="0.2 0 0.3" mass="107" diaginertia="8 12 15"/>
+      <inertial pos="0 0 0.3" mass="10000" diaginertia="10000 10000 10000"/>
       <geom name="base" type="box" pos="0 0 0.15" size="0.2 0.2 0.15" contype="0" conaffinity="0" rgba="0.3 0.3 0.35 1"/>
       <geom name="forearm" class="robot" type="box" pos="{gx_forearm} {gy} {gz_forearm}" size="0.16 0.04 0.04"/>
       <geom name="wrist" class="robot" type="box" pos="{gx_wrist} {gy} {gz_wrist}" size="0.05 0.045 0.045"/>
@@ -60,11 +60,16 @@ constexpr const char* kRobot = R"(    <body name="robot" pos="{bx} {by} 0">
 
 constexpr const char* kFooter = R"(  </worldbody>
   <actuator>
-    <!-- A stiff velocity servo per base axis: the base tracks the world-frame
-         twist within a few ms whatever the timestep (implicit integrator). -->
-    <velocity name="robot_vx" joint="robot_x" kv="20000" ctrllimited="true" ctrlrange="-0.2 0.2" forcelimited="true" forcerange="-3000 3000"/>
-    <velocity name="robot_vy" joint="robot_y" kv="20000" ctrllimited="true" ctrlrange="-0.2 0.2" forcelimited="true" forcerange="-3000 3000"/>
-    <velocity name="robot_wz" joint="robot_yaw" kv="3000" ctrllimited="true" ctrlrange="-0.2 0.2" forcelimited="true" forcerange="-2000 2000"/>
+    <!-- Quasi-kinematic base (facts.md): a velocity servo per axis so stiff
+         that contacts barely slow it (drift = load / kv: under 1 mm in 2 s of
+         cluster pushing). The base's inertia (10 t, 1e4 kg m^2, centred on the
+         yaw axis) is chosen with it, not the robot's 107 kg: with Euler the
+         servo converges in one step at 10 ms (kv h / m = 1) and is stable
+         below 20 ms. The force limits (kv x 0.2 m/s) never bind while driving;
+         measured in BENCHMARKS.md. -->
+    <velocity name="robot_vx" joint="robot_x" kv="1000000" ctrllimited="true" ctrlrange="-0.2 0.2" forcelimited="true" forcerange="-200000 200000"/>
+    <velocity name="robot_vy" joint="robot_y" kv="1000000" ctrllimited="true" ctrlrange="-0.2 0.2" forcelimited="true" forcerange="-200000 200000"/>
+    <velocity name="robot_wz" joint="robot_yaw" kv="1000000" ctrllimited="true" ctrlrange="-0.2 0.2" forcelimited="true" forcerange="-200000 200000"/>
   </actuator>
 </mujoco>
 )";
@@ -98,6 +103,9 @@ Pose2 basePoseForGripper(const Pose2& gripper) {
 }
 
 std::string toMjcf(const SceneSpec& spec) {
+  // XML forbids "--" inside a comment.
+  std::string comment = spec.comment;
+  for (size_t i; (i = comment.find("--")) != std::string::npos;) comment.replace(i, 2, "- -");
   const double cx = 0.5 * (S::kInteriorXMin + S::kInteriorXMax);
   const double cy = 0.5 * (S::kInteriorYMin + S::kInteriorYMax);
   const double wt2 = 0.5 * S::kWallThickness;
@@ -106,7 +114,7 @@ std::string toMjcf(const SceneSpec& spec) {
   // Side walls span the interior depth plus the back wall's thickness.
   const double side_x0 = S::kInteriorXMin, side_x1 = S::kInteriorXMax + S::kWallThickness;
   std::string xml = fmt::format(
-      kHeader, fmt::arg("name", spec.model_name), fmt::arg("comment", spec.comment),
+      kHeader, fmt::arg("name", spec.model_name), fmt::arg("comment", comment),
       fmt::arg("goal", spec.goal_name), fmt::arg("sx0", S::kInteriorXMin),
       fmt::arg("sx1", S::kInteriorXMax), fmt::arg("sy0", S::kInteriorYMin),
       fmt::arg("sy1", S::kInteriorYMax), fmt::arg("tcx", cx), fmt::arg("tcy", cy),

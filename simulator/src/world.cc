@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstring>
 #include <stdexcept>
+#include <vector>
 
 namespace grtc::sim {
 
@@ -82,6 +83,11 @@ Violation World::step() {
 }
 
 RolloutResult World::applyTwist(const Twist& twist, double duration_s) {
+  return applyTwistUntil(twist, duration_s, nullptr);
+}
+
+RolloutResult World::applyTwistUntil(const Twist& twist, double duration_s,
+                                     const std::function<bool(const World&)>& stop) {
   setTwist(twist);
   const int steps = static_cast<int>(std::lround(duration_s / model()->opt.timestep));
   RolloutResult r;
@@ -89,12 +95,25 @@ RolloutResult World::applyTwist(const Twist& twist, double duration_s) {
     r.violation = step();
     ++r.steps;
     if (!r.valid()) break;
+    if (stop && stop(*this)) {
+      r.stopped = true;
+      break;
+    }
   }
+  // step() sees the contacts of the state before it, so the state a rollout
+  // ends in is not yet checked for robot-shelf contact: check it here (one
+  // mj_forward per rollout, which leaves the next step's result unchanged).
+  if (r.valid() && r.steps > 0) r.violation = checkState();
   return r;
 }
 
 Violation World::checkState() {
+  // mj_forward also rewrites the solver warm start, which the next step
+  // starts from; keep it, so that checking a state never changes what follows.
+  const int nv = model()->nv;
+  const std::vector<mjtNum> warmstart(data_->qacc_warmstart, data_->qacc_warmstart + nv);
   mj_forward(model(), data_);
+  mju_copy(data_->qacc_warmstart, warmstart.data(), nv);
   if (Violation v = checkContacts(); v != Violation::kNone) return v;
   return checkPositions();
 }
@@ -129,12 +148,7 @@ Pose2 World::robotPose() const {
   return {scene_->robotBodyX() + q[0], scene_->robotBodyY() + q[1], q[2]};
 }
 
-Pose2 World::gripperPose() const {
-  const Pose2 b = robotPose();
-  const Pose2& g = scene_->gripperInBase();
-  const double c = std::cos(b.yaw), s = std::sin(b.yaw);
-  return {b.x + c * g.x - s * g.y, b.y + s * g.x + c * g.y, wrapAngle(b.yaw + g.yaw)};
-}
+Pose2 World::gripperPose() const { return gripperPoseOf(*scene_, robotPose()); }
 
 Pose2 World::objectPose(int index) const {
   const mjtNum* q = data_->qpos + scene_->objects()[index].qpos_adr;
@@ -152,21 +166,8 @@ double World::objectTilt(int index) const {
 }
 
 GraspStatus World::graspStatus(const GraspTolerance& tol) const {
-  const Pose2 g = gripperPose();
-  const MovableObject& goal = scene_->goal();
-  const mjtNum* q = data_->qpos + goal.qpos_adr;
-  const double dx = q[0] - g.x, dy = q[1] - g.y;
-  const double c = std::cos(g.yaw), s = std::sin(g.yaw);
-  GraspStatus st;
-  st.depth_m = c * dx + s * dy;
-  st.lateral_m = -s * dx + c * dy;
-  const GripperGeometry& gg = scene_->gripper();
-  const double r = goal.footprint_radius_m;
-  // Between the fingers: the footprint fits the gap (plus contact penetration).
-  st.laterally_inside = std::abs(st.lateral_m) + r <= gg.inner_half_gap_m + tol.lateral_play_m;
-  // Between palm and fingertips: the whole footprint lies within the finger length.
-  st.depth_inside = st.depth_m - r >= gg.palm_x_m - tol.lateral_play_m && st.depth_m + r <= gg.tip_x_m;
-  return st;
+  const mjtNum* q = data_->qpos + scene_->goal().qpos_adr;
+  return graspStatusOf(*scene_, robotPose(), q[0], q[1], tol);
 }
 
 }  // namespace grtc::sim

@@ -8,11 +8,13 @@
 
 #include <mujoco/mujoco.h>
 
+#include <functional>
 #include <memory>
 #include <string_view>
 #include <vector>
 
 #include "grtc/common/angles.h"
+#include "grtc/sim/grasp.h"
 #include "grtc/sim/scene.h"
 
 namespace grtc::sim {
@@ -39,23 +41,10 @@ struct ValidityLimits {
   double shelf_tolerance_m = 2e-3;  ///< contact penetration allowed against walls
 };
 
-/// Goal object relative to the gripper, and whether it counts as grasped.
-struct GraspStatus {
-  double depth_m = 0.0;    ///< gripper-frame x of the object centre
-  double lateral_m = 0.0;  ///< gripper-frame y of the object centre
-  bool laterally_inside = false;
-  bool depth_inside = false;
-  bool reached() const { return laterally_inside && depth_inside; }
-};
-
-/// Tolerances of the "goal in the gripper" predicate (see docs/physics.md).
-struct GraspTolerance {
-  double lateral_play_m = 2e-3;  ///< allowed beyond exact clearance (contact penetration)
-};
-
 struct RolloutResult {
   Violation violation = Violation::kNone;
-  int steps = 0;  ///< physics steps taken (stops at the first violation)
+  int steps = 0;          ///< physics steps taken (stops at the first violation)
+  bool stopped = false;   ///< the stop test held after `steps` steps
   bool valid() const { return violation == Violation::kNone; }
 };
 
@@ -86,7 +75,13 @@ class World {
   /// Holds the twist for `duration_s` (rounded to whole physics steps),
   /// checking validity after every step; stops at the first violation.
   RolloutResult applyTwist(const Twist& twist, double duration_s);
+  /// Same, but also stops as soon as `stop` holds after a (valid) step: the
+  /// planner tests its goal at every physics step, not only at segment ends.
+  RolloutResult applyTwistUntil(const Twist& twist, double duration_s,
+                                const std::function<bool(const World&)>& stop);
   /// One physics step with the current control; returns the violation, if any.
+  /// Robot-shelf contact is seen one step late (contacts are found at the start
+  /// of a step); applyTwist* checks the final state itself.
   Violation step();
   /// Checks the current state without stepping (positions, tilt, contacts).
   Violation checkState();

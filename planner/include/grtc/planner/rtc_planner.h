@@ -1,0 +1,97 @@
+// Reaching-through-clutter (RTC) planning with OMPL's kinodynamic planners over
+// MuJoCo physics (paper, Section III).
+//
+// One call sets up a fresh OMPL problem (state: robot SE(2), object poses and a
+// physics snapshot per node; controls: a world-frame base twist held for a
+// fixed duration), seeds OMPL, solves within a wall-clock budget, accepts only
+// exact solutions, and re-simulates the plan before reporting success.
+// "No plan found" is a result, not an exception; bad configuration throws
+// InputError before planning starts.
+#pragma once
+
+#include <functional>
+#include <memory>
+#include <optional>
+#include <string>
+#include <string_view>
+
+#include <ompl/base/Goal.h>
+#include <ompl/base/SpaceInformation.h>
+
+#include "grtc/planner/physics_state_space.h"
+#include "grtc/planner/plan.h"
+#include "grtc/sim/world.h"
+
+namespace grtc::planner {
+
+enum class PlannerKind { kRrt, kKpiece };
+std::string_view plannerName(PlannerKind k);
+/// "rrt" or "kpiece"; nullopt otherwise.
+std::optional<PlannerKind> parsePlannerKind(std::string_view name);
+
+/// Twist bounds (facts.md): +-0.05 for reaching, +-0.1 for approach and push.
+struct ControlBounds {
+  double linear_mps = 0.05;
+  double angular_rps = 0.05;
+};
+
+struct PlanningProgress {
+  double elapsed_s = 0.0;
+  double budget_s = 0.0;
+  long long propagations = 0;
+  long long tree_motions = 0;  ///< valid propagations, each adds one motion to the tree
+};
+
+struct RtcConfig {
+  PlannerKind planner = PlannerKind::kKpiece;
+  double time_limit_s = 60.0;
+  unsigned seed = 1;
+  double control_duration_s = 1.0;
+  ControlBounds bounds;
+  double goal_bias = 0.1;          ///< paper: reach 0.1, approach 0.6, push 0.5
+  StateSpaceConfig space;
+  double progress_period_s = 0.5;
+  std::function<void(const PlanningProgress&)> on_progress;  ///< optional
+  std::function<bool()> should_stop;                          ///< optional cancel
+  /// Optional: sees every propagation (start snapshot, twist, physics steps run).
+  std::function<void(const mjtNum* start, const sim::Twist&, int steps)> on_propagate;
+};
+
+/// Throws InputError naming the first bad field.
+void validate(const RtcConfig& config);
+
+struct PlanStats {
+  long long propagations = 0;
+  long long valid_propagations = 0;
+  long long physics_steps = 0;
+  unsigned tree_vertices = 0;
+  double closest_goal_distance = -1.0;  ///< of the best approximate solution; -1 if none
+};
+
+struct PlanResult {
+  bool success = false;  ///< exact solution found and verified by re-simulation
+  bool exact = false;
+  bool verified = false;
+  std::string failure_reason;  ///< "timeout", "cancelled", "verify:<violation>", "verify:goal_not_reached"
+  double planning_time_s = 0.0;
+  Plan plan;
+  Resimulation resim;  ///< the verification run (states for pictures and files)
+  PlanStats stats;
+};
+
+/// The goal of one planning problem, for OMPL and for verification.
+struct GoalSpec {
+  std::function<ob::GoalPtr(const ob::SpaceInformationPtr&, const ob::State* start)> make;
+  WorldGoalTest reached;
+};
+/// The reach goal: the goal object in the gripper.
+GoalSpec reachGoal();
+
+/// Plans from `start` (a snapshot of a world of `scene`) to `goal`.
+PlanResult planRtc(const std::shared_ptr<const sim::Scene>& scene, const sim::Snapshot& start,
+                   const GoalSpec& goal, const RtcConfig& config);
+
+/// Seeds OMPL's global generator; call before any OMPL object is created.
+void seedOmpl(unsigned seed);
+
+}  // namespace grtc::planner

@@ -1,0 +1,181 @@
+#include "grtc/planner/rtc_planner.h"
+
+#include <fmt/format.h>
+#include <ompl/base/PlannerData.h>
+#include <ompl/control/SimpleSetup.h>
+#include <ompl/control/planners/kpiece/KPIECE1.h>
+#include <ompl/control/planners/rrt/RRT.h>
+#include <ompl/control/spaces/RealVectorControlSpace.h>
+#include <ompl/util/Console.h>
+#include <ompl/util/RandomNumbers.h>
+
+#include <chrono>
+#include <cmath>
+#include <mutex>
+
+#include "grtc/common/errors.h"
+#include "grtc/planner/grasp_goal.h"
+#include "grtc/planner/physics_propagator.h"
+
+namespace grtc::planner {
+namespace {
+
+/// OMPL's informational chatter is not ours to print; warnings and errors are,
+/// except the one setSeed() logs on every re-seed within a process.
+class QuietOmplOutput : public ompl::msg::OutputHandler {
+ public:
+  void log(const std::string& text, ompl::msg::LogLevel level, const char* filename,
+           int line) override {
+    if (level < ompl::msg::LOG_WARN) return;
+    if (text.find("Random number generation already started") != std::string::npos) return;
+    fmt::print(stderr, "OMPL: {} ({}:{})\n", text, filename, line);
+  }
+};
+
+void quietOmpl() {
+  static std::once_flag once;
+  std::call_once(once, [] {
+    static QuietOmplOutput handler;
+    ompl::msg::useOutputHandler(&handler);
+    ompl::msg::setLogLevel(ompl::msg::LOG_WARN);
+  });
+}
+
+}  // namespace
+
+std::string_view plannerName(PlannerKind k) { return k == PlannerKind::kRrt ? "rrt" : "kpiece"; }
+
+std::optional<PlannerKind> parsePlannerKind(std::string_view name) {
+  if (name == "rrt") return PlannerKind::kRrt;
+  if (name == "kpiece") return PlannerKind::kKpiece;
+  return std::nullopt;
+}
+
+void validate(const RtcConfig& c) {
+  auto positive = [](double v, const char* field) {
+    if (!std::isfinite(v) || v <= 0)
+      throw InputError(fmt::format("{} must be a positive number, got {}", field, v));
+  };
+  positive(c.time_limit_s, "time limit");
+  positive(c.control_duration_s, "control duration");
+  positive(c.bounds.linear_mps, "linear twist bound");
+  positive(c.bounds.angular_rps, "angular twist bound");
+  positive(c.space.projection_cell_m, "KPIECE cell size");
+  if (!(c.goal_bias >= 0 && c.goal_bias <= 1))
+    throw InputError(fmt::format("goal bias must be in [0, 1], got {}", c.goal_bias));
+}
+
+void seedOmpl(unsigned seed) {
+  quietOmpl();
+  // OMPL treats 0 as 1; shift so that every user seed is distinct.
+  ompl::RNG::setSeed(static_cast<std::uint_fast32_t>(seed % 0xFFFFFFFEu) + 1u);
+}
+
+GoalSpec reachGoal() {
+  return {[](const ob::SpaceInformationPtr& si, const ob::State* start) -> ob::GoalPtr {
+            return std::make_shared<GraspGoal>(si, start);
+          },
+          [](const sim::World& w) { return w.goalReached(); }};
+}
+
+PlanResult planRtc(const std::shared_ptr<const sim::Scene>& scene, const sim::Snapshot& start,
+                   const GoalSpec& goal, const RtcConfig& config) {
+  validate(config);
+  if (static_cast<int>(start.size()) != scene->snapshotSize())
+    throw InputError(fmt::format("start snapshot has {} values, scene {} needs {}", start.size(),
+                                 scene->label(), scene->snapshotSize()));
+  seedOmpl(config.seed);
+
+  auto space = std::make_shared<PhysicsStateSpace>(scene, config.space);
+  auto controls = std::make_shared<oc::RealVectorControlSpace>(space, 3);
+  ob::RealVectorBounds cb(3);
+  cb.setLow(0, -config.bounds.linear_mps), cb.setHigh(0, config.bounds.linear_mps);
+  cb.setLow(1, -config.bounds.linear_mps), cb.setHigh(1, config.bounds.linear_mps);
+  cb.setLow(2, -config.bounds.angular_rps), cb.setHigh(2, config.bounds.angular_rps);
+  controls->setBounds(cb);
+
+  auto si = std::make_shared<oc::SpaceInformation>(space, controls);
+  auto world = std::make_shared<sim::World>(scene);
+  auto propagator = std::make_shared<PhysicsPropagator>(si, space, world, goal.reached);
+  if (config.on_propagate) propagator->setObserver(config.on_propagate);
+  si->setStatePropagator(propagator);
+  si->setStateValidityChecker(std::make_shared<PhysicsValidityChecker>(si));
+  // Every control is held for exactly one propagation step of control_duration_s.
+  si->setPropagationStepSize(config.control_duration_s);
+  si->setMinMaxControlDuration(1, 1);
+
+  oc::SimpleSetup setup(si);
+  ob::ScopedState<> start_state(space);
+  world->restore(start);
+  space->readFromWorld(*world, start_state.get(), sim::Violation::kNone);
+  setup.setStartState(start_state);
+  setup.setGoal(goal.make(si, start_state.get()));
+
+  if (config.planner == PlannerKind::kRrt) {
+    auto rrt = std::make_shared<oc::RRT>(si);
+    rrt->setGoalBias(config.goal_bias);
+    rrt->setIntermediateStates(false);
+    setup.setPlanner(rrt);
+  } else {
+    auto kpiece = std::make_shared<oc::KPIECE1>(si);
+    kpiece->setGoalBias(config.goal_bias);
+    setup.setPlanner(kpiece);
+  }
+  setup.setup();
+
+  using Clock = std::chrono::steady_clock;
+  const auto t0 = Clock::now();
+  auto elapsed = [&] { return std::chrono::duration<double>(Clock::now() - t0).count(); };
+  double next_report = config.progress_period_s;
+  bool cancelled = false;
+  ob::PlannerTerminationCondition ptc([&] {
+    const double e = elapsed();
+    if (config.on_progress && e >= next_report) {
+      next_report = e + config.progress_period_s;
+      config.on_progress({e, config.time_limit_s, propagator->propagations(),
+                          propagator->validPropagations()});
+    }
+    if (config.should_stop && config.should_stop()) cancelled = true;
+    return cancelled || e >= config.time_limit_s;
+  });
+  const ob::PlannerStatus status = setup.solve(ptc);
+
+  PlanResult result;
+  result.planning_time_s = elapsed();
+  result.exact = status == ob::PlannerStatus::EXACT_SOLUTION;
+  result.stats.propagations = propagator->propagations();
+  result.stats.valid_propagations = propagator->validPropagations();
+  result.stats.physics_steps = world->stepCount();
+  ob::PlannerData data(si);
+  setup.getPlannerData(data);
+  result.stats.tree_vertices = data.numVertices();
+  if (setup.getProblemDefinition()->hasSolution())
+    result.stats.closest_goal_distance = setup.getProblemDefinition()->getSolutionDifference();
+  if (config.on_progress)
+    config.on_progress({result.planning_time_s, config.time_limit_s, result.stats.propagations,
+                        result.stats.valid_propagations});
+  if (!result.exact) {
+    result.failure_reason = cancelled ? "cancelled" : "timeout";
+    return result;
+  }
+
+  const oc::PathControl& path = setup.getSolutionPath();
+  // Durations from the physics steps each motion really ran: the last one may
+  // have stopped early, at the goal.
+  const double dt = scene->model()->opt.timestep;
+  for (size_t i = 0; i < path.getControlCount(); ++i) {
+    result.plan.controls.push_back(twistOf(path.getControl(i)));
+    const int steps = PhysicsStateSpace::snapshot(path.getState(i + 1))->steps;
+    result.plan.durations_s.push_back(steps > 0 ? steps * dt : path.getControlDuration(i));
+  }
+  result.resim = resimulate(*world, start, result.plan, goal.reached);
+  result.verified = result.resim.ok();
+  result.success = result.verified;
+  if (!result.resim.valid)
+    result.failure_reason = fmt::format("verify:{}", sim::violationName(result.resim.violation));
+  else if (!result.resim.goal_reached)
+    result.failure_reason = "verify:goal_not_reached";
+  return result;
+}
+
+}  // namespace grtc::planner

@@ -1,0 +1,124 @@
+// grtc-scene: generate benchmark scenes and draw scenes and plans.
+// The work lives in grtc_sim (scene_generator.h, scene_render.h); this file
+// parses options, runs one subcommand and maps exceptions to exit codes.
+#include <CLI/CLI.hpp>
+#include <fmt/format.h>
+
+#include <cstdint>
+#include <fstream>
+#include <iostream>
+#include <string>
+
+#include "grtc/common/errors.h"
+#include "grtc/sim/scene.h"
+#include "grtc/sim/scene_generator.h"
+#include "grtc/sim/scene_render.h"
+#include "grtc/sim/world.h"
+
+namespace {
+
+struct GenerateOptions {
+  uint64_t seed = 0;
+  bool has_seed = false;
+  int num_objects = 10;
+  bool easy = false;
+  std::string out;
+};
+
+struct RenderCommand {
+  std::string scene;
+  std::string out;
+  std::string plan;
+  std::string title;
+  std::string view = "full";
+};
+
+void runGenerate(const GenerateOptions& o) {
+  if (o.easy == o.has_seed) throw grtc::InputError("generate: give exactly one of --seed N or --easy");
+  const grtc::sim::SceneSpec spec =
+      o.easy ? grtc::sim::easyScene() : grtc::sim::generateScene(o.seed, o.num_objects);
+  {
+    std::ofstream out(o.out, std::ios::binary | std::ios::trunc);
+    out << grtc::sim::toMjcf(spec);
+    if (!out.flush()) throw grtc::InputError(fmt::format("generate: cannot write {}", o.out));
+  }
+  // Our own output must load; if it does not, that is our bug, not the user's.
+  try {
+    grtc::sim::Scene::loadFile(o.out);
+  } catch (const grtc::InputError& e) {
+    throw std::runtime_error(fmt::format("generated scene does not load: {}", e.what()));
+  }
+  std::cout << o.out << "\n";
+}
+
+void runRender(const RenderCommand& o) {
+  grtc::sim::RenderOptions opts;
+  opts.title = o.title.empty() ? o.scene : o.title;
+  opts.view = o.view == "shelf" ? grtc::sim::RenderView::shelf() : grtc::sim::RenderView::full();
+  grtc::sim::World world(grtc::sim::Scene::loadFile(o.scene));
+  if (!o.plan.empty()) opts.path = grtc::sim::readPlanPath(o.plan, world.scene());
+  grtc::sim::renderScene(world, o.out, opts);
+  std::cout << o.out << "\n";
+}
+
+// CLI11 parses "-3" into an unsigned integer by wrapping it around.
+const CLI::Validator notNegative(
+    [](std::string& value) {
+      return value.find('-') == std::string::npos ? std::string() : "must not be negative, got " + value;
+    },
+    "", "not negative");
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"grtc-scene: generate GRTC shelf scenes and draw scenes and plans (docs/scenes.md)."};
+  app.footer(
+      "Exit codes:\n"
+      "  0  success\n"
+      "  2  bad input: an option, file or value was rejected (message on stderr)\n"
+      "  3  internal error (a bug: please report it)");
+  app.require_subcommand(1);
+  app.failure_message([](const CLI::App*, const CLI::Error& e) {
+    return fmt::format("grtc-scene: {} (see --help)\n", e.what());
+  });
+
+  GenerateOptions gen;
+  CLI::App* generate = app.add_subcommand("generate", "Write a random benchmark scene (or the easy scene) as MJCF");
+  CLI::Option* seed_opt =
+      generate->add_option("--seed", gen.seed, "Random seed; the same seed gives the same scene everywhere")
+          ->check(notNegative);
+  generate->add_option("--objects", gen.num_objects, "Number of objects (obj_0 is the goal)")
+      ->check(CLI::Range(grtc::sim::GeneratorRules::kMinObjects, grtc::sim::GeneratorRules::kMaxObjects))
+      ->capture_default_str();
+  generate->add_flag("--easy", gen.easy, "Write the fixed easy scene instead (scenes/easy.xml)")->excludes(seed_opt);
+  generate->add_option("--out", gen.out, "Output MJCF file")->required();
+
+  RenderCommand ren;
+  CLI::App* render = app.add_subcommand("render", "Draw a scene's start state, optionally with a plan");
+  render->add_option("scene", ren.scene, "Scene MJCF file")->required();
+  render->add_option("--out", ren.out, "Output picture: .png or .svg")->required();
+  render->add_option("--plan", ren.plan, "Plan file (grtc-plan JSON) to draw over the scene");
+  render->add_option("--title", ren.title, "Title (default: the scene path)");
+  render->add_option("--view", ren.view, "full: robot and shelf; shelf: shelf and gripper, magnified")
+      ->check(CLI::IsMember({"full", "shelf"}))
+      ->capture_default_str();
+
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    const int code = app.exit(e);  // prints help or the one-line message
+    return code == 0 ? grtc::kExitOk : grtc::kExitBadInput;
+  }
+  try {
+    gen.has_seed = seed_opt->count() > 0;
+    if (generate->parsed()) runGenerate(gen);
+    if (render->parsed()) runRender(ren);
+    return grtc::kExitOk;
+  } catch (const grtc::InputError& e) {
+    std::cerr << "grtc-scene: " << e.what() << "\n";
+    return grtc::kExitBadInput;
+  } catch (const std::exception& e) {
+    std::cerr << "grtc-scene: internal error: " << e.what() << "\n";
+    return grtc::kExitInternal;
+  }
+}

@@ -1,0 +1,328 @@
+// Scene files: the bundled scenes load, bad ones are rejected with a useful
+// message; the generator is deterministic and follows its rules; pictures
+// and plan overlays are written.
+#include <fmt/format.h>
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+
+#include "grtc/common/errors.h"
+#include "grtc/sim/scene.h"
+#include "grtc/sim/scene_generator.h"
+#include "grtc/sim/scene_render.h"
+#include "grtc/sim/world.h"
+
+namespace grtc::sim {
+namespace {
+
+namespace fs = std::filesystem;
+
+const fs::path kScenes = fs::path(GRTC_SOURCE_DIR) / "scenes";
+
+std::string readText(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+fs::path writeTemp(const std::string& name, const std::string& text) {
+  const fs::path p = fs::path(testing::TempDir()) / name;
+  std::ofstream(p, std::ios::binary) << text;
+  return p;
+}
+
+/// The message of the InputError that loading `path` throws ("" if none).
+std::string loadError(const fs::path& path) {
+  try {
+    Scene::loadFile(path.string());
+  } catch (const InputError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+/// Writes `xml` with `from` replaced by `to` (which must occur) and returns the load error.
+std::string loadErrorAfterEdit(const std::string& file, std::string xml, const std::string& from,
+                               const std::string& to) {
+  const size_t at = xml.find(from);
+  EXPECT_NE(at, std::string::npos) << from;
+  if (at != std::string::npos) xml.replace(at, from.size(), to);
+  return loadError(writeTemp(file, xml));
+}
+
+double distance(const Pose2& a, const Pose2& b) { return std::hypot(a.x - b.x, a.y - b.y); }
+
+/// True when some non-goal object of the loaded world blocks the straight reach.
+bool someObjectBlocksReach(const World& w) {
+  const Pose2 start = w.gripperPose();
+  const Pose2 goal = w.objectPose(w.scene().goalIndex());
+  const ReachCorridor corridor(start.x, start.y, goal.x, goal.y);
+  for (size_t i = 0; i < w.scene().objects().size(); ++i) {
+    const Pose2 p = w.objectPose(int(i));
+    if (int(i) != w.scene().goalIndex() && corridor.blocks(p.x, p.y, w.scene().objects()[i].footprint_radius_m))
+      return true;
+  }
+  return false;
+}
+
+// ---- Bundled scenes -------------------------------------------------------
+
+TEST(SceneFiles, EveryBenchSceneLoadsWithTenObjectsAndTheGoalAtTheBack) {
+  int count = 0;
+  for (const auto& entry : fs::directory_iterator(kScenes / "bench")) {
+    if (entry.path().extension() != ".xml") continue;
+    ++count;
+    SCOPED_TRACE(entry.path().string());
+    World w(Scene::loadFile(entry.path().string()));
+    EXPECT_EQ(w.scene().objects().size(), 10u);
+    EXPECT_EQ(w.scene().goal().name, "obj_0");
+    const Pose2 goal = w.objectPose(w.scene().goalIndex());
+    EXPECT_GE(goal.x, GeneratorRules::kGoalXMin);
+    EXPECT_LE(goal.x, GeneratorRules::kGoalXMax);
+    EXPECT_TRUE(someObjectBlocksReach(w));
+    EXPECT_EQ(w.checkState(), Violation::kNone);
+  }
+  EXPECT_EQ(count, 10);
+}
+
+TEST(SceneFiles, BenchObjectLayoutsAreWhatTheGeneratorDraws) {
+  // A cross-machine determinism check: these files were generated elsewhere.
+  for (int seed = 1; seed <= 10; ++seed) {
+    const fs::path file = kScenes / "bench" / fmt::format("scene_{:02d}.xml", seed);
+    SCOPED_TRACE(file.string());
+    const SceneSpec spec = generateScene(seed, 10);
+    World w(Scene::loadFile(file.string()));
+    ASSERT_EQ(w.scene().objects().size(), spec.objects.size());
+    for (size_t i = 0; i < spec.objects.size(); ++i) {
+      EXPECT_EQ(w.scene().objects()[i].name, spec.objects[i].name);
+      EXPECT_EQ(w.objectPose(int(i)).x, spec.objects[i].x);  // exact: 0.1 mm grid, printed in full
+      EXPECT_EQ(w.objectPose(int(i)).y, spec.objects[i].y);
+    }
+  }
+}
+
+TEST(SceneFiles, BundledScenesAreUpToDateWithTheSceneWriter) {
+  // Fails after a change to the robot or shelf model in scene_spec.cc: the
+  // bundled scenes would simulate a stale robot. Regenerate them with the
+  // commands in scenes/README.md.
+  for (int seed = 1; seed <= 10; ++seed) {
+    const fs::path file = kScenes / "bench" / fmt::format("scene_{:02d}.xml", seed);
+    EXPECT_TRUE(readText(file) == toMjcf(generateScene(seed, 10))) << file << " is stale";
+  }
+  EXPECT_TRUE(readText(kScenes / "easy.xml") == toMjcf(easyScene())) << "scenes/easy.xml is stale";
+}
+
+TEST(SceneFiles, EasySceneHasTheGoalStraightAheadAndNothingInTheWay) {
+  World w(Scene::loadFile((kScenes / "easy.xml").string()));
+  const Pose2 grip = w.gripperPose();
+  const Pose2 goal = w.objectPose(w.scene().goalIndex());
+  EXPECT_NEAR(goal.x - grip.x, 0.35, 1e-3);
+  EXPECT_NEAR(goal.y, grip.y, 1e-3);
+  EXPECT_FALSE(someObjectBlocksReach(w));
+  EXPECT_EQ(w.scene().objects().size(), 4u);
+}
+
+// ---- Bad scenes: InputError naming the file and the problem --------------
+
+class BadScene : public testing::Test {
+ protected:
+  const std::string good_ = toMjcf(easyScene());
+};
+
+TEST_F(BadScene, MissingFile) {
+  const std::string msg = loadError("/nonexistent/dir/scene.xml");
+  EXPECT_NE(msg.find("/nonexistent/dir/scene.xml"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("cannot open"), std::string::npos) << msg;
+}
+
+TEST_F(BadScene, InvalidMjcf) {
+  const std::string msg = loadErrorAfterEdit("bad_syntax.xml", good_, "<worldbody>", "<worldbody><geom");
+  EXPECT_NE(msg.find("bad_syntax.xml"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("invalid MJCF"), std::string::npos) << msg;
+}
+
+TEST_F(BadScene, NoGoalMarker) {
+  const std::string msg = loadErrorAfterEdit("no_goal.xml", good_, R"(<text name="grtc_goal" data="obj_0"/>)", "");
+  EXPECT_NE(msg.find("no_goal.xml"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("no goal marker"), std::string::npos) << msg;
+}
+
+TEST_F(BadScene, GoalMarkerNamesANonObject) {
+  const std::string msg = loadErrorAfterEdit("goal_wall.xml", good_, R"(data="obj_0")", R"(data="wall_back")");
+  EXPECT_NE(msg.find("goal_wall.xml"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("'wall_back'"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("not a movable object"), std::string::npos) << msg;
+}
+
+TEST_F(BadScene, OverlappingObjects) {
+  SceneSpec spec = easyScene();
+  spec.objects[1].x = spec.objects[0].x + 0.04;  // 6 cm cylinders 4 cm apart
+  spec.objects[1].y = spec.objects[0].y;
+  const std::string msg = loadError(writeTemp("overlap.xml", toMjcf(spec)));
+  EXPECT_NE(msg.find("overlap.xml"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("overlap"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("obj_1"), std::string::npos) << msg;
+}
+
+TEST_F(BadScene, ObjectOutsideTheShelf) {
+  SceneSpec spec = easyScene();
+  spec.objects[2].x = 1.9;  // behind the back wall
+  const std::string msg = loadError(writeTemp("outside.xml", toMjcf(spec)));
+  EXPECT_NE(msg.find("outside.xml"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("'obj_2'"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("outside the shelf"), std::string::npos) << msg;
+}
+
+TEST_F(BadScene, MissingRobotBody) {
+  const std::string msg = loadErrorAfterEdit("no_robot.xml", good_, R"(<body name="robot")", R"(<body name="robut")");
+  EXPECT_NE(msg.find("no_robot.xml"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("'robot'"), std::string::npos) << msg;
+}
+
+// ---- Generator -------------------------------------------------------------
+
+TEST(SceneGenerator, SameSeedGivesTheSameXml) {
+  EXPECT_EQ(toMjcf(generateScene(42)), toMjcf(generateScene(42)));
+  EXPECT_EQ(toMjcf(generateScene(42, 20)), toMjcf(generateScene(42, 20)));
+}
+
+TEST(SceneGenerator, DifferentSeedsGiveDifferentScenes) {
+  EXPECT_NE(toMjcf(generateScene(1)), toMjcf(generateScene(2)));
+  EXPECT_NE(toMjcf(generateScene(1)), toMjcf(generateScene(1ULL << 40 | 1)));
+}
+
+TEST(SceneGenerator, ScenesFollowTheRulesAndLoad) {
+  constexpr double kInset = ShelfDims::kCylinderRadius + GeneratorRules::kWallMarginM - 1e-9;
+  for (uint64_t seed = 1; seed <= 50; ++seed) {
+    SCOPED_TRACE(seed);
+    const SceneSpec spec = generateScene(seed, 10);
+    EXPECT_FALSE(corridorBlockers(spec).empty());
+    World w(Scene::loadString(toMjcf(spec), "seed"));
+    const Scene& s = w.scene();
+    ASSERT_EQ(s.objects().size(), 10u);
+    const Pose2 goal = w.objectPose(s.goalIndex());
+    EXPECT_GE(goal.x, GeneratorRules::kGoalXMin);
+    EXPECT_LE(goal.x, GeneratorRules::kGoalXMax);
+    EXPECT_TRUE(someObjectBlocksReach(w));
+    for (size_t i = 0; i < s.objects().size(); ++i) {
+      const Pose2 p = w.objectPose(int(i));
+      EXPECT_TRUE(s.shelf().containsDisc(p.x, p.y, kInset)) << s.objects()[i].name;
+      if (int(i) != s.goalIndex()) {
+        EXPECT_GE(p.x, GeneratorRules::kOthersXMin - 1e-9);
+      }
+      for (size_t j = i + 1; j < s.objects().size(); ++j)
+        EXPECT_GE(distance(p, w.objectPose(int(j))), GeneratorRules::kMinCentreDistM - 1e-9);
+    }
+  }
+}
+
+TEST(SceneGenerator, ObjectCountLimits) {
+  EXPECT_THROW(generateScene(1, 0), InputError);
+  EXPECT_THROW(generateScene(1, 31), InputError);
+  EXPECT_EQ(generateScene(1, 1).objects.size(), 1u);
+  for (uint64_t seed = 1; seed <= 5; ++seed) {
+    const SceneSpec spec = generateScene(seed, 30);
+    EXPECT_EQ(Scene::loadString(toMjcf(spec), "k30")->objects().size(), 30u);
+  }
+}
+
+TEST(SceneGenerator, CommentsAreWellFormedXml) {
+  // XML forbids "--" inside a comment; MuJoCo's parser tolerates it, others do not.
+  const std::string xml = toMjcf(generateScene(3));
+  for (size_t at = xml.find("<!--"); at != std::string::npos; at = xml.find("<!--", at + 4)) {
+    const size_t end = xml.find("-->", at + 4);
+    ASSERT_NE(end, std::string::npos);
+    EXPECT_EQ(xml.substr(at + 4, end - at - 4).find("--"), std::string::npos) << xml.substr(at, end - at);
+  }
+}
+
+TEST(SceneGenerator, CorridorCoversTheFingerSpanUpToTheGoal) {
+  const ReachCorridor c(0.0, 0.0, 1.0, 0.0);
+  const double r = 0.03, edge = kFingerOuterHalfSpanM + r;
+  EXPECT_TRUE(c.blocks(0.5, 0.0, r));
+  EXPECT_TRUE(c.blocks(0.5, edge - 1e-3, r));
+  EXPECT_FALSE(c.blocks(0.5, edge + 1e-3, r));
+  EXPECT_TRUE(c.blocks(0.99, -0.07, r));   // beside the goal, reached first
+  EXPECT_FALSE(c.blocks(1.07, 0.0, r));    // behind the goal
+}
+
+// ---- Pictures and plan overlays --------------------------------------------
+
+class SceneRender : public testing::Test {
+ protected:
+  World world_{Scene::loadFile((kScenes / "bench" / "scene_01.xml").string())};
+};
+
+TEST_F(SceneRender, WritesPngAndSvg) {
+  const fs::path png = fs::path(testing::TempDir()) / "scene_01.png";
+  const fs::path svg = fs::path(testing::TempDir()) / "scene_01.svg";
+  renderScene(world_, png.string());
+  renderScene(world_, svg.string(), {.title = "scene 01", .view = RenderView::shelf(), .path = {}});
+  ASSERT_GT(fs::file_size(png), 1000u);
+  EXPECT_EQ(readText(png).substr(1, 3), "PNG");
+  ASSERT_GT(fs::file_size(svg), 1000u);
+  EXPECT_NE(readText(svg).find("<svg"), std::string::npos);
+}
+
+TEST_F(SceneRender, UnknownExtensionIsAnInputError) {
+  const std::string out = (fs::path(testing::TempDir()) / "scene.jpg").string();
+  try {
+    renderScene(world_, out);
+    FAIL() << "no error";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find(".jpg"), std::string::npos) << e.what();
+  }
+  EXPECT_FALSE(fs::exists(out));
+}
+
+TEST_F(SceneRender, ReadsAndDrawsAPlan) {
+  std::string objects;
+  for (int i = 0; i < 10; ++i)
+    objects += (i ? "," : "") + std::string("\"obj_") + std::to_string(i) + "\":{\"x\":1.5,\"y\":0,\"yaw\":0}";
+  const std::string state = R"({"t":0,"robot":{"x":-0.22,"y":0.13,"yaw":0},"objects":{)" + objects + "}}";
+  const fs::path plan = writeTemp("plan.json", R"({"format":"grtc-plan","version":1,"controls":[],"states":[)" +
+                                                    state + "," + state + "]}");
+  const auto path = readPlanPath(plan.string(), world_.scene());
+  ASSERT_EQ(path.size(), 2u);
+  EXPECT_DOUBLE_EQ(path[1].robot.x, -0.22);
+  const fs::path png = fs::path(testing::TempDir()) / "plan.png";
+  renderScene(world_, png.string(), {.title = "", .view = RenderView::full(), .path = path});
+  EXPECT_GT(fs::file_size(png), 1000u);
+}
+
+TEST_F(SceneRender, MalformedPlansNameTheFileAndField) {
+  const auto errorFor = [&](const std::string& name, const std::string& json) -> std::string {
+    try {
+      readPlanPath(writeTemp(name, json).string(), world_.scene());
+    } catch (const InputError& e) {
+      return e.what();
+    }
+    return "";
+  };
+  std::string msg = errorFor("p1.json", R"({"format":"grtc-plan","version":1})");
+  EXPECT_NE(msg.find("p1.json"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("'states'"), std::string::npos) << msg;
+  msg = errorFor("p2.json", R"({"format":"other","version":1,"states":[]})");
+  EXPECT_NE(msg.find("'format'"), std::string::npos) << msg;
+  msg = errorFor("p3.json", R"({"format":"grtc-plan","version":1,"states":[{"robot":{"x":0,"y":0},"objects":{}}]})");
+  EXPECT_NE(msg.find("states[0].robot.yaw"), std::string::npos) << msg;
+  msg = errorFor("p4.json", R"({"format":"grtc-plan","version":1,"states":[{"robot":{"x":0,"y":0,"yaw":0},"objects":{"ghost":{}}}]})");
+  EXPECT_NE(msg.find("states[0].objects.ghost"), std::string::npos) << msg;
+  msg = errorFor("p5.json", "{not json");
+  EXPECT_NE(msg.find("p5.json"), std::string::npos) << msg;
+  msg = errorFor("p6.json", R"({"format":"grtc-plan","version":1,"states":[{"robot":{"x":0,"y":0,"yaw":0},"objects":{}}]})");
+  EXPECT_NE(msg.find("states[0].objects.obj_0"), std::string::npos) << msg;
+  try {
+    readPlanPath("/nonexistent/plan.json", world_.scene());
+    FAIL() << "no error";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("/nonexistent/plan.json"), std::string::npos) << e.what();
+  }
+}
+
+}  // namespace
+}  // namespace grtc::sim
