@@ -35,8 +35,8 @@ void addPropagationCommand(CLI::App& app) {
                                           {"scene", opt->scene},
                                           {"propagations", f.propagations},
                                           {"physics_steps", f.physics_steps},
-                                          {"planner_wall_s", f.planner_wall_s},
-                                          {"raw_wall_s", f.raw_wall_s},
+                                          {"planner_cpu_s", f.planner_cpu_s},
+                                          {"raw_cpu_s", f.raw_cpu_s},
                                           {"planner_steps_per_s", f.planner_steps_per_s()},
                                           {"raw_steps_per_s", f.raw_steps_per_s()},
                                           {"kept_fraction", f.kept_fraction()}}

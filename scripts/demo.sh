@@ -5,7 +5,7 @@
 #   scripts/demo.sh [--scene FILE] [--seed N] [--time-limit S] [--out DIR]
 set -euo pipefail
 cd "$(dirname "$0")/.."
-SCENE=scenes/bench/scene_02.xml
+SCENE=scenes/bench/scene_08.xml
 SEED=1
 TIME_LIMIT=60
 OUT=demo-output
@@ -30,7 +30,7 @@ status=0
 "$BIN"/planner/grtc-plan --scene "$SCENE" --planner kpiece --seed "$SEED" \
   --time-limit "$TIME_LIMIT" --plan-out "$OUT/plan.json" || status=$?
 if [[ $status -eq 0 ]]; then
-  "$BIN"/simulator/grtc-scene render "$SCENE" --plan "$OUT/plan.json" --out "$OUT/plan.png"
+  "$BIN"/simulator/grtc-scene render "$SCENE" --plan "$OUT/plan.json" --view shelf --out "$OUT/plan.png"
   echo "== plan: $OUT/plan.json, picture: $OUT/plan.png"
 fi
 exit $status
