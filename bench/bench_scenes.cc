@@ -6,17 +6,7 @@
 #include <limits>
 
 namespace grtc::bench {
-namespace {
-
-sim::ObjectSpec cylinderAt(const std::string& name, double x, double y) {
-  sim::ObjectSpec o;
-  o.name = name;
-  o.x = x;
-  o.y = y;
-  return o;
-}
-
-}  // namespace
+using sim::cylinderAt;
 
 sim::SceneSpec clutterSpec() {
   sim::SceneSpec spec;

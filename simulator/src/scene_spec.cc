@@ -90,6 +90,14 @@ std::string objectXml(const ObjectSpec& o) {
 
 }  // namespace
 
+ObjectSpec cylinderAt(const std::string& name, double x, double y) {
+  ObjectSpec o;
+  o.name = name;
+  o.x = x;
+  o.y = y;
+  return o;
+}
+
 Pose2 gripperPoseForBase(const Pose2& base) {
   const double c = std::cos(base.yaw), s = std::sin(base.yaw);
   return {base.x + c * R::kGripperX - s * R::kGripperY, base.y + s * R::kGripperX + c * R::kGripperY,

@@ -8,9 +8,6 @@
 
 namespace grtc::test {
 
-/// A cylinder object spec at (x, y).
-sim::ObjectSpec cylinder(const std::string& name, double x, double y);
-
 /// One goal cylinder straight ahead of the gripper, nothing in the way:
 /// the robot reaches it by driving +x about `distance_m`.
 sim::SceneSpec easyReachSpec(double distance_m = 0.25);

@@ -55,6 +55,9 @@ struct SceneSpec {
   std::string comment;                   ///< written at the top (seed, generator)
 };
 
+/// A paper cylinder (facts.md sizes and mass) at (x, y).
+ObjectSpec cylinderAt(const std::string& name, double x, double y);
+
 /// The gripper reference point (world frame) for a robot base pose.
 Pose2 gripperPoseForBase(const Pose2& base);
 /// The robot base pose that puts the gripper reference point at `gripper`.
