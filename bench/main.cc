@@ -15,11 +15,15 @@ int main(int argc, char** argv) {
   app.require_subcommand(1);
   grtc::bench::addPhysicsCommand(app);
   grtc::bench::addPropagationCommand(app);
+  grtc::bench::addRunCommands(app);
+  grtc::bench::addReportCommand(app);
   try {
     app.parse(argc, argv);  // runs the chosen subcommand's callback
   } catch (const CLI::ParseError& e) {
     const int rc = app.exit(e);  // prints help or the parse error
     return rc == 0 ? grtc::kExitOk : grtc::kExitBadInput;
+  } catch (const grtc::bench::CommandExit& e) {
+    return e.code;
   } catch (const grtc::InputError& e) {
     fmt::print(stderr, "grtc-bench: {}\n", e.what());
     return grtc::kExitBadInput;

@@ -23,6 +23,9 @@ grtc_test(planner_tests
   planner/plan_test.cc)
 target_link_libraries(planner_tests PRIVATE grtc_planner)
 
+grtc_test(heuristic_tests planner/heuristic_test.cc)
+target_link_libraries(heuristic_tests PRIVATE grtc_planner)
+
 add_executable(lcmtypes_tests lcm/lcmtypes_test.cc)
 target_link_libraries(lcmtypes_tests PRIVATE grtc_lcmtypes GTest::gtest_main)
 grtc_warnings(lcmtypes_tests)
@@ -67,3 +70,23 @@ grtc_cli_test(bench_physics_scene_file 0 ${bench_cli} physics --scene ${GRTC_SOU
 grtc_cli_test(bench_no_subcommand 2 ${bench_cli})
 grtc_cli_test(bench_bad_timestep 2 ${bench_cli} physics --timestep 1)
 grtc_cli_test(bench_not_a_scene --stderr "^grtc-bench: scene .*: invalid MJCF" 2 ${bench_cli} physics --scene ${CMAKE_CURRENT_SOURCE_DIR}/cli/plan_without_states.json)
+
+grtc_test(guided_tests planner/guided_session_test.cc)
+target_link_libraries(guided_tests PRIVATE grtc_planner)
+
+# The experiment harness (grtc-bench run / report): the library in-process,
+# its child processes through the real grtc-bench binary.
+grtc_test(harness_tests bench/harness_test.cc)
+target_link_libraries(harness_tests PRIVATE grtc_bench)
+target_compile_definitions(harness_tests PRIVATE GRTC_BENCH_EXE="$<TARGET_FILE:grtc-bench>")
+add_dependencies(harness_tests grtc-bench)
+grtc_cli_test(bench_run_missing_scenes --stderr "^grtc-bench: --scenes: '/nonexistent' is not a directory" 2 ${bench_cli} run --scenes /nonexistent --out ${GRTC_CLI_OUT}/h)
+grtc_cli_test(bench_run_no_scenes --stderr "^grtc-bench: --scenes: no .xml" 2 ${bench_cli} run --scenes ${CMAKE_CURRENT_SOURCE_DIR}/cli --out ${GRTC_CLI_OUT}/h)
+grtc_cli_test(bench_run_unknown_approach --stderr "^grtc-bench: unknown approach 'nope'" 2 ${bench_cli} run --approaches rrt,nope --out ${GRTC_CLI_OUT}/h)
+grtc_cli_test(bench_run_zero_runs --stderr "^grtc-bench: --runs: must be at least 1" 2 ${bench_cli} run --runs 0 --out ${GRTC_CLI_OUT}/h)
+grtc_cli_test(bench_run_bad_time_limit --stderr "^grtc-bench: --time-limit" 2 ${bench_cli} run --time-limit -5 --out ${GRTC_CLI_OUT}/h)
+grtc_cli_test(bench_run_bad_push_limit --stderr "^grtc-bench: --push-time-limit" 2 ${bench_cli} run --push-time-limit 0 --out ${GRTC_CLI_OUT}/h)
+grtc_cli_test(bench_run_zero_jobs --stderr "^grtc-bench: --jobs: must be at least 1" 2 ${bench_cli} run --jobs 0 --out ${GRTC_CLI_OUT}/h)
+grtc_cli_test(bench_run_bad_profile --stderr "^grtc-bench: --profile: unknown profile 'slow'" 2 ${bench_cli} run --profile slow --out ${GRTC_CLI_OUT}/h)
+grtc_cli_test(bench_run_no_out 2 ${bench_cli} run)
+grtc_cli_test(bench_report_missing --stderr "^grtc-bench: .*results.jsonl: no such file" 2 ${bench_cli} report /nonexistent)

@@ -7,19 +7,11 @@
 
 namespace grtc::planner {
 
-GraspGoal::GraspGoal(const ob::SpaceInformationPtr& si, const ob::State* start)
-    : ob::GoalSampleableRegion(si),
-      space_(si->getStateSpace()->as<PhysicsStateSpace>()),
-      start_(si->cloneState(start)) {
-  setThreshold(0.0);
-}
-
-GraspGoal::~GraspGoal() { si_->freeState(start_); }
-
-bool GraspGoal::isSatisfied(const ob::State* state, double* distance) const {
-  const double d = distanceGoal(state);
-  if (distance) *distance = d;
-  return d == 0.0;
+Pose2 basePoseFor(const sim::Scene& scene, const Pose2& gripper) {
+  const Pose2& off = scene.gripperInBase();
+  const double yaw = gripper.yaw - off.yaw;
+  const double c = std::cos(yaw), s = std::sin(yaw);
+  return {gripper.x - (c * off.x - s * off.y), gripper.y - (s * off.x + c * off.y), wrapAngle(yaw)};
 }
 
 double GraspGoal::distanceGoal(const ob::State* state) const {
@@ -34,7 +26,6 @@ double GraspGoal::distanceGoal(const ob::State* state) const {
 }
 
 void GraspGoal::sampleGoal(ob::State* state) const {
-  si_->copyState(state, start_);
   const sim::Scene& scene = space_->scene();
   const double* pos = PhysicsStateSpace::objectPositions(start_);
   const int g = scene.goalIndex();
@@ -44,15 +35,8 @@ void GraspGoal::sampleGoal(ob::State* state) const {
   const double depth = sim::graspDepthTarget(scene);
   const double lateral = rng_.uniformReal(-0.005, 0.005);
   const double c = std::cos(yaw), s = std::sin(yaw);
-  const double gx = pos[2 * g] - c * depth + s * lateral;
-  const double gy = pos[2 * g + 1] - s * depth - c * lateral;
-  // Base pose from gripper pose: undo the base-to-gripper offset.
-  const Pose2& off = scene.gripperInBase();
-  const double byaw = yaw - off.yaw;
-  const double bc = std::cos(byaw), bs = std::sin(byaw);
-  auto* r = PhysicsStateSpace::robot(state);
-  r->setXY(gx - (bc * off.x - bs * off.y), gy - (bs * off.x + bc * off.y));
-  r->setYaw(wrapAngle(byaw));
+  const Pose2 gripper{pos[2 * g] - c * depth + s * lateral, pos[2 * g + 1] - s * depth - c * lateral, yaw};
+  sampleWithBase(state, basePoseFor(scene, gripper));
 }
 
 }  // namespace grtc::planner

@@ -29,8 +29,9 @@ void PhysicsPropagator::propagate(const ob::State* state, const oc::Control* con
 }
 
 bool PhysicsValidityChecker::isValid(const ob::State* state) const {
-  return PhysicsStateSpace::snapshot(state)->violation == static_cast<int>(sim::Violation::kNone) &&
-         si_->satisfiesBounds(state);
+  // The base bounds only shape sampling: a turned base legitimately leaves
+  // them while its gripper is in the shelf.
+  return PhysicsStateSpace::snapshot(state)->violation == static_cast<int>(sim::Violation::kNone);
 }
 
 }  // namespace grtc::planner

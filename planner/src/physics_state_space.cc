@@ -3,6 +3,8 @@
 #include <ompl/base/ProjectionEvaluator.h>
 
 #include <cstring>
+#include <algorithm>
+#include <cmath>
 #include <numbers>
 
 #include "grtc/sim/grasp.h"
@@ -106,23 +108,33 @@ PhysicsStateSpace::PhysicsStateSpace(std::shared_ptr<const sim::Scene> scene,
   const sim::ShelfInterior& shelf = scene_->shelf();
   const int n = static_cast<int>(scene_->objects().size());
 
-  // Base bounds: every pose that puts the gripper between a little in front of
-  // the shelf and its back wall, at yaw 0, plus a margin for turning.
+  // Base bounds: every base pose that puts the gripper between a little in
+  // front of the shelf and its back wall, for gripper yaws within
+  // +-max_yaw_rad (OMPL rejects a start state outside them), plus a margin.
   auto robot = std::make_shared<ob::SE2StateSpace>();
-  ob::RealVectorBounds rb(2);
   const Pose2& g = scene_->gripperInBase();
   const double m = config.robot_margin_m;
-  rb.setLow(0, shelf.x_min - 0.3 - g.x - m);
-  rb.setHigh(0, shelf.x_max - g.x + m);
-  rb.setLow(1, shelf.y_min - g.y - m);
-  rb.setHigh(1, shelf.y_max - g.y + m);
+  double lo[2] = {1e9, 1e9}, hi[2] = {-1e9, -1e9};
+  for (double gx : {shelf.x_min - 0.3, shelf.x_max})
+    for (double gy : {shelf.y_min, shelf.y_max})
+      for (double yaw : {-config.max_yaw_rad, 0.0, config.max_yaw_rad}) {
+        const double c = std::cos(yaw), s = std::sin(yaw);
+        const double bx = gx - (c * g.x - s * g.y), by = gy - (s * g.x + c * g.y);
+        lo[0] = std::min(lo[0], bx), hi[0] = std::max(hi[0], bx);
+        lo[1] = std::min(lo[1], by), hi[1] = std::max(hi[1], by);
+      }
+  ob::RealVectorBounds rb(2);
+  for (int k = 0; k < 2; ++k) rb.setLow(k, lo[k] - m), rb.setHigh(k, hi[k] + m);
   robot->setBounds(rb);
 
   auto positions = std::make_shared<ob::RealVectorStateSpace>(2 * n);
   ob::RealVectorBounds pb(2 * n);
+  // Object centres stay inside the shelf (validity allows a few mm of
+  // contact penetration against walls, hence the slack).
+  const double slack = 0.01;
   for (int i = 0; i < n; ++i) {
-    pb.setLow(2 * i, shelf.x_min), pb.setHigh(2 * i, shelf.x_max);
-    pb.setLow(2 * i + 1, shelf.y_min), pb.setHigh(2 * i + 1, shelf.y_max);
+    pb.setLow(2 * i, shelf.x_min - slack), pb.setHigh(2 * i, shelf.x_max + slack);
+    pb.setLow(2 * i + 1, shelf.y_min - slack), pb.setHigh(2 * i + 1, shelf.y_max + slack);
   }
   positions->setBounds(pb);
   auto yaws = std::make_shared<ob::RealVectorStateSpace>(n);

@@ -10,11 +10,13 @@
 #include <ompl/util/RandomNumbers.h>
 
 #include <chrono>
+#include <algorithm>
 #include <cmath>
 #include <mutex>
 
 #include "grtc/common/errors.h"
 #include "grtc/planner/grasp_goal.h"
+#include "grtc/sim/grasp.h"
 #include "grtc/planner/physics_propagator.h"
 
 namespace grtc::planner {
@@ -72,10 +74,52 @@ void seedOmpl(unsigned seed) {
 }
 
 GoalSpec reachGoal() {
-  return {[](const ob::SpaceInformationPtr& si, const ob::State* start) -> ob::GoalPtr {
-            return std::make_shared<GraspGoal>(si, start);
-          },
-          [](const sim::World& w) { return w.goalReached(); }};
+  GoalSpec spec{[](const ob::SpaceInformationPtr& si, const ob::State* start) -> ob::GoalPtr {
+                  return std::make_shared<GraspGoal>(si, start);
+                },
+                [](const sim::World& w) { return w.goalReached(); },
+                {}};
+  spec.direct_paths = [](const sim::World& w) {
+    const sim::Scene& scene = w.scene();
+    const Pose2 goal = w.objectPose(scene.goalIndex());
+    const Pose2 g = w.gripperPose();
+    const double facing = std::clamp(std::atan2(goal.y - g.y, goal.x - g.x), -0.5, 0.5);
+    std::vector<BasePath> paths;
+    for (double yaw : {facing, 0.0}) {
+      // Pre-grasp 0.12 m short of the grasp, then a little past it: the goal
+      // test stops the motion where the object sits in the gripper.
+      const double c = std::cos(yaw), s = std::sin(yaw);
+      const double depth = sim::graspDepthTarget(scene);
+      auto at = [&](double d) { return basePoseFor(scene, {goal.x - d * c, goal.y - d * s, yaw}); };
+      paths.push_back({at(depth + 0.12), at(depth - 0.02)});
+    }
+    return paths;
+  };
+  return spec;
+}
+
+Plan drivePath(sim::World& world, const sim::Snapshot& start, const BasePath& path,
+               const ControlBounds& bounds, double control_duration_s, const WorldGoalTest& goal) {
+  world.restore(start);
+  const double dt = world.model()->opt.timestep;
+  Plan plan;
+  for (const Pose2& target : path) {
+    const Pose2 from = world.robotPose();
+    const double dx = target.x - from.x, dy = target.y - from.y;
+    const double dyaw = wrapAngle(target.yaw - from.yaw);
+    const double needed_s = std::max(std::hypot(dx, dy) / bounds.linear_mps, std::abs(dyaw) / bounds.angular_rps);
+    const int controls = std::max(1, static_cast<int>(std::ceil(needed_s / control_duration_s - 1e-9)));
+    const double total_s = controls * control_duration_s;
+    const sim::Twist twist{dx / total_s, dy / total_s, dyaw / total_s};
+    for (int k = 0; k < controls; ++k) {
+      const sim::RolloutResult r = world.applyTwistUntil(twist, control_duration_s, goal);
+      if (!r.valid()) return {};
+      plan.controls.push_back(twist);
+      plan.durations_s.push_back(r.steps * dt);
+      if (r.stopped) return plan;
+    }
+  }
+  return {};
 }
 
 PlanResult planRtc(const std::shared_ptr<const sim::Scene>& scene, const sim::Snapshot& start,
@@ -85,6 +129,24 @@ PlanResult planRtc(const std::shared_ptr<const sim::Scene>& scene, const sim::Sn
     throw InputError(fmt::format("start snapshot has {} values, scene {} needs {}", start.size(),
                                  scene->label(), scene->snapshotSize()));
   seedOmpl(config.seed);
+
+  if (config.try_direct && goal.direct_paths) {
+    const auto t_direct = std::chrono::steady_clock::now();
+    sim::World world(scene);
+    world.restore(start);
+    for (const BasePath& path : goal.direct_paths(world)) {
+      Plan plan = drivePath(world, start, path, config.bounds, config.control_duration_s, goal.reached);
+      if (plan.controls.empty()) continue;
+      PlanResult result;
+      result.resim = resimulate(world, start, plan, goal.reached);
+      if (!result.resim.ok()) continue;
+      result.plan = std::move(plan);
+      result.success = result.exact = result.verified = result.direct = true;
+      result.stats.physics_steps = world.stepCount();
+      result.planning_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_direct).count();
+      return result;
+    }
+  }
 
   auto space = std::make_shared<PhysicsStateSpace>(scene, config.space);
   auto controls = std::make_shared<oc::RealVectorControlSpace>(space, 3);
@@ -155,7 +217,9 @@ PlanResult planRtc(const std::shared_ptr<const sim::Scene>& scene, const sim::Sn
     config.on_progress({result.planning_time_s, config.time_limit_s, result.stats.propagations,
                         result.stats.valid_propagations});
   if (!result.exact) {
-    result.failure_reason = cancelled ? "cancelled" : "timeout";
+    result.failure_reason = cancelled                                          ? "cancelled"
+                            : status == ob::PlannerStatus::INVALID_START ? "invalid_start"
+                                                                         : "timeout";
     return result;
   }
 

@@ -143,6 +143,15 @@ Violation World::checkPositions() const {
   return Violation::kNone;
 }
 
+void World::setRobotPose(const Pose2& base) {
+  mjtNum* q = data_->qpos + scene_->robotQposAdr();
+  q[0] = base.x - scene_->robotBodyX();
+  q[1] = base.y - scene_->robotBodyY();
+  q[2] = base.yaw;
+  mjtNum* v = data_->qvel + scene_->robotQvelAdr();
+  v[0] = v[1] = v[2] = 0.0;
+}
+
 Pose2 World::robotPose() const {
   const mjtNum* q = data_->qpos + scene_->robotQposAdr();
   return {scene_->robotBodyX() + q[0], scene_->robotBodyY() + q[1], q[2]};

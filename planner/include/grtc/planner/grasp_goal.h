@@ -3,32 +3,21 @@
 // poses around where the goal object started.
 #pragma once
 
-#include <ompl/base/goals/GoalSampleableRegion.h>
-#include <ompl/util/RandomNumbers.h>
-
-#include "grtc/planner/physics_state_space.h"
+#include "grtc/planner/physics_goal.h"
 
 namespace grtc::planner {
 
-class GraspGoal : public ob::GoalSampleableRegion {
+class GraspGoal : public PhysicsGoal {
  public:
-  /// `start` provides the object positions that sampled goal states copy.
-  GraspGoal(const ob::SpaceInformationPtr& si, const ob::State* start);
-  ~GraspGoal() override;
+  using PhysicsGoal::PhysicsGoal;
 
   /// 0 when grasped; otherwise the gripper-frame distance of the goal object
   /// from the middle of the grasp window (never below 1 mm).
   double distanceGoal(const ob::State* state) const override;
-  /// Decided by the grasp predicate itself, not by a distance threshold.
-  bool isSatisfied(const ob::State* state, double* distance) const override;
-  bool isSatisfied(const ob::State* state) const override { return isSatisfied(state, nullptr); }
   void sampleGoal(ob::State* state) const override;
-  unsigned int maxSampleCount() const override { return 1u << 30; }
-
- private:
-  const PhysicsStateSpace* space_;
-  ob::State* start_;
-  mutable ompl::RNG rng_;
 };
+
+/// The base pose that puts the gripper reference point at `gripper`.
+Pose2 basePoseFor(const sim::Scene& scene, const Pose2& gripper);
 
 }  // namespace grtc::planner

@@ -41,7 +41,7 @@ class PhysicsPropagator : public oc::StatePropagator {
 };
 
 /// Valid when the motion that produced the state broke no rule (checked at
-/// every physics step during propagation) and the base is within its bounds.
+/// every physics step during propagation).
 class PhysicsValidityChecker : public ob::StateValidityChecker {
  public:
   explicit PhysicsValidityChecker(const ob::SpaceInformationPtr& si) : ob::StateValidityChecker(si) {}

@@ -61,6 +61,7 @@ class SnapshotSpace : public ob::StateSpace {
 struct StateSpaceConfig {
   double object_distance_weight = 0.25;  ///< relative to the robot SE(2) weight of 1
   double robot_margin_m = 0.1;           ///< base bounds beyond what reaching the shelf needs
+  double max_yaw_rad = 0.6;              ///< gripper yaws the base bounds allow for
   double projection_cell_m = 0.05;       ///< KPIECE grid cell on the base (x, y, yaw); paper 0.05
 };
 

@@ -53,6 +53,10 @@ struct RtcConfig {
   double progress_period_s = 0.5;
   std::function<void(const PlanningProgress&)> on_progress;  ///< optional
   std::function<bool()> should_stop;                          ///< optional cancel
+  /// Before sampling, drive the goal's straight paths (if any) in simulation;
+  /// the first that stays valid and reaches the goal is the plan. Costs a few
+  /// ms; off for the paper's baselines.
+  bool try_direct = false;
   /// Optional: sees every propagation (start snapshot, twist, physics steps run).
   std::function<void(const mjtNum* start, const sim::Twist&, int steps)> on_propagate;
 };
@@ -73,6 +77,7 @@ struct PlanResult {
   bool exact = false;
   bool verified = false;
   std::string failure_reason;  ///< "timeout", "cancelled", "verify:<violation>", "verify:goal_not_reached"
+  bool direct = false;         ///< found by a straight path, not by the sampling planner
   double planning_time_s = 0.0;
   Plan plan;
   Resimulation resim;  ///< the verification run (states for pictures and files)
@@ -80,12 +85,25 @@ struct PlanResult {
 };
 
 /// The goal of one planning problem, for OMPL and for verification.
+/// A straight path for the base: waypoints (base poses) driven to in turn,
+/// each at a constant world-frame twist within the bounds.
+using BasePath = std::vector<Pose2>;
+
 struct GoalSpec {
   std::function<ob::GoalPtr(const ob::SpaceInformationPtr&, const ob::State* start)> make;
   WorldGoalTest reached;
+  /// Optional: straight paths worth trying before sampling (see RtcConfig::try_direct).
+  std::function<std::vector<BasePath>(const sim::World& start)> direct_paths;
 };
-/// The reach goal: the goal object in the gripper.
+/// The reach goal: the goal object in the gripper. Its straight paths: line
+/// up in front of the goal (facing it, or facing +x), then drive in.
 GoalSpec reachGoal();
+
+/// Drives `path` from `start` at constant twists within `bounds`, one control
+/// per `control_duration_s`, stopping as soon as `goal` holds. Empty if a rule
+/// breaks or the path ends short of the goal.
+Plan drivePath(sim::World& world, const sim::Snapshot& start, const BasePath& path,
+               const ControlBounds& bounds, double control_duration_s, const WorldGoalTest& goal);
 
 /// Plans from `start` (a snapshot of a world of `scene`) to `goal`.
 PlanResult planRtc(const std::shared_ptr<const sim::Scene>& scene, const sim::Snapshot& start,

@@ -86,6 +86,9 @@ class World {
   /// Checks the current state without stepping (positions, tilt, contacts).
   Violation checkState();
 
+  /// Puts the base at `base` with zero velocity (no physics step); for
+  /// geometric checks of candidate poses, not for motion.
+  void setRobotPose(const Pose2& base);
   Pose2 robotPose() const;
   Pose2 gripperPose() const;
   Pose2 objectPose(int index) const;

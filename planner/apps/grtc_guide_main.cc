@@ -1,0 +1,146 @@
+// grtc-guide: one Guided-RTC session (paper, Algorithm 1) on a scene, with
+// actions from a file or from the straight-line heuristic.
+#include <CLI/CLI.hpp>
+#include <fmt/format.h>
+#include <unistd.h>
+
+#include <cstdio>
+#include <nlohmann/json.hpp>
+
+#include "grtc/common/errors.h"
+#include "grtc/planner/action_source_factory.h"
+#include "grtc/planner/guided_session.h"
+
+namespace {
+
+using namespace grtc;
+
+struct Options {
+  std::string scene;
+  std::string source = "heuristic";
+  std::string planner = "kpiece";
+  double time_limit_s = 300.0;
+  double push_time_limit_s = 10.0;
+  unsigned seed = 1;
+  bool json = false;
+  std::string plan_out;
+};
+
+nlohmann::json toJson(const planner::SessionResult& r, const Options& opt) {
+  nlohmann::json actions = nlohmann::json::array();
+  for (const planner::ActionRecord& a : r.actions)
+    actions.push_back({{"action", planner::describe(a.outcome.action)},
+                       {"success", a.outcome.success},
+                       {"failed_phase", a.outcome.failed_phase},
+                       {"reason", a.outcome.reason},
+                       {"guidance_s", a.guidance_s},
+                       {"approach_s", a.approach_s},
+                       {"push_s", a.push_s}});
+  return {{"success", r.success},
+          {"scene", opt.scene},
+          {"source", opt.source},
+          {"planner", opt.planner},
+          {"seed", opt.seed},
+          {"time_limit_s", opt.time_limit_s},
+          {"push_time_limit_s", opt.push_time_limit_s},
+          {"planning_time_s", r.total_time_s},
+          {"guidance_time_s", r.guidance_time_s},
+          {"action_planning_time_s", r.action_planning_time_s},
+          {"reach_time_s", r.reach_time_s},
+          {"proposed_actions", r.proposed_actions},
+          {"successful_actions", r.successful_actions},
+          {"failure_reason", r.failure_reason.empty() ? nullptr : nlohmann::json(r.failure_reason)},
+          {"failures", r.failures},
+          {"actions", actions},
+          {"num_controls", r.executed.controls.size()}};
+}
+
+int run(const Options& opt) {
+  const auto kind = planner::parsePlannerKind(opt.planner);
+  if (!kind) throw InputError(fmt::format("--planner: unknown planner '{}' (rrt, kpiece)", opt.planner));
+  planner::GuidedConfig config;
+  config.planner = *kind;
+  config.overall_time_s = opt.time_limit_s;
+  config.pushing_time_s = opt.push_time_limit_s;
+  config.seed = opt.seed;
+  auto scene = sim::Scene::loadFile(opt.scene);
+  auto source = planner::makeActionSource(opt.source, opt.seed);
+
+  const bool tty = isatty(fileno(stderr));
+  std::string last_phase;
+  auto progress = [&](const planner::SessionProgress& p) {
+    const std::string line = fmt::format("[{:5.1f} / {:.0f} s] action {}: {} {}{}", p.session_elapsed_s,
+                                         p.session_budget_s, p.action_index + 1, p.phase, p.action,
+                                         p.phase_budget_s > 0 ? fmt::format(" ({:.1f} / {:.1f} s)", p.phase_elapsed_s,
+                                                                            p.phase_budget_s)
+                                                              : "");
+    if (tty) fmt::print(stderr, "\r{}\x1b[K", line);
+    else if (!opt.json && p.phase != last_phase) fmt::print(stderr, "{}\n", line);
+    last_phase = p.phase;
+  };
+  sim::World world(scene);
+  const sim::Snapshot start = world.snapshot();
+  const planner::SessionResult r = planner::runGuidedSession(scene, start, *source, config, progress);
+  if (tty) fmt::print(stderr, "\n");
+
+  // The executed part is written even when the reach failed: it shows where the
+  // session left the world.
+  if (!opt.plan_out.empty() && !r.executed.controls.empty()) {
+    const planner::Resimulation executed =
+        planner::resimulate(world, start, r.executed, [](const sim::World& w) { return w.goalReached(); });
+    std::vector<std::string> names;
+    for (const auto& o : scene->objects()) names.push_back(o.name);
+    planner::writePlanFile(opt.plan_out,
+                           {opt.scene, "guided:" + opt.source, opt.seed, r.total_time_s, scene->model()->opt.timestep},
+                           r.executed, executed.states, names);
+  }
+  if (opt.json) {
+    fmt::print("{}\n", toJson(r, opt).dump());
+  } else {
+    for (const planner::ActionRecord& a : r.actions)
+      fmt::print("  {:<34} {}\n", planner::describe(a.outcome.action),
+                 a.outcome.success ? fmt::format("ok ({:.1f} s)", a.approach_s + a.push_s)
+                                   : fmt::format("failed in {}: {}", a.outcome.failed_phase, a.outcome.reason));
+    fmt::print("{}: {:.1f} s in all ({:.1f} s guidance, {:.1f} s actions, {:.1f} s reach), {} of {} actions "
+               "succeeded{}\n",
+               r.success ? "success" : "no plan (" + r.failure_reason + ")", r.total_time_s, r.guidance_time_s,
+               r.action_planning_time_s, r.reach_time_s, r.successful_actions, r.proposed_actions,
+               opt.plan_out.empty() || r.executed.controls.empty() ? "" : ", executed plan written to " + opt.plan_out);
+  }
+  return r.success ? kExitOk : kExitNoSolution;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{
+      "grtc-guide: a Guided-RTC session: high-level actions (from a file or the straight-line heuristic)\n"
+      "become approach, push and reach planning problems.\n"
+      "Exit codes: 0 goal reached with a verified plan, 1 not reached, 2 bad input, 3 internal error."};
+  Options opt;
+  app.add_option("--scene", opt.scene, "scene MJCF file (docs/scenes.md)")->required();
+  app.add_option("--source", opt.source, "scripted:FILE, heuristic or heuristic-paper")->capture_default_str();
+  app.add_option("--planner", opt.planner, "rrt or kpiece")->capture_default_str();
+  app.add_option("--time-limit", opt.time_limit_s, "T_overall, seconds")->capture_default_str();
+  app.add_option("--push-time-limit", opt.push_time_limit_s, "T_pushing, seconds")->capture_default_str();
+  app.add_option("--seed", opt.seed, "session seed")->capture_default_str();
+  app.add_flag("--json", opt.json, "one JSON object with the outcome on stdout");
+  app.add_option("--plan-out", opt.plan_out, "write the executed plan here (docs/plan_format.md)");
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::CallForHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::ParseError& e) {
+    fmt::print(stderr, "grtc-guide: {}\n", e.what());
+    return kExitBadInput;
+  }
+  try {
+    return run(opt);
+  } catch (const InputError& e) {
+    fmt::print(stderr, "grtc-guide: {}\n", e.what());
+    return kExitBadInput;
+  } catch (const std::exception& e) {
+    fmt::print(stderr, "grtc-guide: internal error: {}\n", e.what());
+    return kExitInternal;
+  }
+}

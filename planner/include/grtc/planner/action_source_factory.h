@@ -1,0 +1,16 @@
+// Builds an action source from its command-line name.
+#pragma once
+
+#include <memory>
+#include <string>
+
+#include "grtc/planner/actions.h"
+
+namespace grtc::planner {
+
+/// "scripted:FILE", "heuristic" (the improved straight-line heuristic) or
+/// "heuristic-paper" (the paper's Algorithm 2). Throws InputError otherwise,
+/// or when the action file cannot be read.
+std::unique_ptr<ActionSource> makeActionSource(const std::string& spec, unsigned seed);
+
+}  // namespace grtc::planner

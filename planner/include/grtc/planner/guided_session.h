@@ -1,0 +1,86 @@
+// Guided-RTC (paper, Algorithm 1): high-level actions turned into approach,
+// push and reach planning problems, under the time budgets T_pushing and
+// T_overall.
+//
+// A push action: plan to either approaching state (one multi-goal problem),
+// re-simulate that plan to get the state actually reached, plan the push from
+// it; both within T_pushing of wall-clock time. If either fails, the action
+// fails and the next one is requested; on success both plans are executed
+// (re-simulated, verified) and the session continues from the resulting state.
+// "Reach": RTC planning with the time left of T_overall.
+#pragma once
+
+#include <functional>
+#include <map>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "grtc/planner/actions.h"
+#include "grtc/planner/plan.h"
+#include "grtc/planner/rtc_planner.h"
+
+namespace grtc::planner {
+
+struct GuidedConfig {
+  double overall_time_s = 300.0;   ///< T_overall: guidance + action planning + reach
+  double pushing_time_s = 10.0;    ///< T_pushing: approach + push of one action
+  double target_diameter_m = 0.2;  ///< d: the push target disc
+  PlannerKind planner = PlannerKind::kKpiece;
+  unsigned seed = 1;               ///< each planning call derives its own seed from it
+  double control_duration_s = 1.0;
+  ControlBounds reach_bounds{0.05, 0.05};
+  ControlBounds push_bounds{0.1, 0.1};  ///< approach and push
+  double reach_goal_bias = 0.1;
+  double approach_goal_bias = 0.6;
+  double push_goal_bias = 0.5;
+  int max_actions = 200;             ///< a bound on proposals, whatever the source
+  /// After a push, back the base off this far along its -x at the push speed
+  /// bound (the original did 0.15 m along world -x), if that motion is valid:
+  /// the next plans start clear of the object just pushed. 0 disables it.
+  double retreat_m = 0.15;
+  bool stop_before_reach = false;    ///< end when the source says "reach" (scripted benchmarks)
+  /// Try each problem's straight paths before sampling (RtcConfig::try_direct).
+  bool try_direct = true;
+};
+
+/// What a session is doing, for live displays.
+struct SessionProgress {
+  std::string phase;      ///< "guidance", "approach", "push", "reach"
+  int action_index = 0;   ///< 0-based index of the current proposal
+  std::string action;     ///< describe() of the current action
+  double phase_elapsed_s = 0.0, phase_budget_s = 0.0;
+  double session_elapsed_s = 0.0, session_budget_s = 0.0;
+};
+
+struct ActionRecord {
+  ActionOutcome outcome;
+  double guidance_s = 0.0;  ///< time the source took to propose it
+  double approach_s = 0.0;
+  double push_s = 0.0;
+};
+
+struct SessionResult {
+  bool success = false;             ///< an exact, verified reach plan was found and executed
+  bool reached_reach_action = false;  ///< the source asked to reach (stop_before_reach ends here)
+  std::string failure_reason;       ///< "reach:timeout", "out_of_time", "source_exhausted", ...
+  double total_time_s = 0.0;        ///< guidance + action planning + reach planning
+  double guidance_time_s = 0.0;
+  double action_planning_time_s = 0.0;
+  double reach_time_s = 0.0;
+  int proposed_actions = 0;         ///< push proposals (the final reach is not counted)
+  int successful_actions = 0;
+  std::vector<ActionRecord> actions;
+  std::map<std::string, int> failures;  ///< "phase:reason" -> count
+  Plan executed;                        ///< every executed control, in order
+  sim::Snapshot final_state;            ///< the state the session ended in
+};
+
+using SessionProgressFn = std::function<void(const SessionProgress&)>;
+
+/// Throws InputError for a bad configuration; "no plan" is a result.
+SessionResult runGuidedSession(const std::shared_ptr<const sim::Scene>& scene,
+                               const sim::Snapshot& start, ActionSource& source,
+                               const GuidedConfig& config, const SessionProgressFn& progress = {});
+
+}  // namespace grtc::planner

@@ -1,0 +1,150 @@
+// GRTC-Heuristic (paper, Section IV-D, Algorithm 2): the robot imagines
+// driving in a straight line from its current pose to a pose grasping the
+// goal; the first object its swept volume meets is pushed to a free target
+// outside that volume; with nothing in the way, the action is "reach".
+//
+// Two variants, selectable so that they can be compared (docs/heuristic.md):
+// - kPaper: the paper's rule. The first blocker; a target drawn within
+//   +-0.3 m of it, at least 0.2 m away, collision-free and clear of the swept
+//   volume, falling back to the whole shelf after 200 draws. Memoryless.
+// - kImproved: scores feasible targets instead of taking the first, retries a
+//   failed object with a different target, moves on to the next blocker when
+//   one cannot be placed or failed too often, and may pick a reach line with
+//   a different final yaw that meets fewer objects.
+//
+// Pure geometry (robot_footprint.h), no physics rollouts: the original re-ran
+// a 3 s rollout per candidate target and had no time-out (facts.md). Every
+// search here is bounded by `max_draws`; "no target" is a result (nullopt and
+// lastReason()), not an exception. Deterministic: next() is a function of the
+// seed, the world state and the history (its length picks the random stream).
+// One instance serves one session (it caches the footprint; not thread-safe).
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "grtc/planner/actions.h"
+#include "grtc/planner/robot_footprint.h"
+
+namespace grtc::planner {
+
+enum class HeuristicVariant { kPaper, kImproved };
+
+/// Weights of the improved variant's target score (higher is better). Terms
+/// are in metres (clearances, distance) or unitless fractions.
+struct TargetScoreWeights {
+  double sweep_clearance = 1.0;   ///< per metre of clearance to the swept volume (capped)
+  double object_clearance = 0.5;  ///< per metre of gap to the nearest other object (capped)
+  double wall_clearance = 0.5;    ///< per metre of gap to the nearest wall (capped)
+  double clearance_cap_m = 0.05;  ///< cap of the object and wall clearances
+  double distance = 0.2;          ///< penalty per metre the object must travel
+  double sideways = 0.05;         ///< for a push across the reach line (|sin| of the angle)
+  double backwards = 0.1;         ///< penalty for a push towards the robot (cos < 0)
+  double free_side = 0.03;        ///< bonus for the side of the line with more free space
+};
+
+struct HeuristicConfig {
+  HeuristicVariant variant = HeuristicVariant::kImproved;
+  // Reach line and sweep.
+  double max_reach_yaw_rad = 0.5;  ///< final gripper yaw clamped to +-this (world)
+  double sweep_step_m = 0.005;     ///< max footprint point motion between sweep poses
+  double sweep_step_rad = 0.01;    ///< max yaw change between sweep poses
+  double margin_m = 0.005;         ///< added to object radii against the sweep and each other
+  // Target sampling (paper numbers, facts.md).
+  double near_radius_m = 0.3;  ///< first draws within +-this of the object (x and y)
+  double min_move_m = 0.2;     ///< ... and at least this far from it
+  int near_draws = 200;        ///< then the whole shelf
+  int max_draws = 2000;        ///< per object, then give up
+  double wall_margin_m = 0.01;  ///< target disc (object radius) kept this far from walls
+  // Improved variant only.
+  int candidates = 40;            ///< feasible draws scored per target
+  double target_radius_m = 0.1;   ///< the session's success disc (d / 2)
+  int retries_per_object = 2;     ///< extra proposals for an object after failures
+  bool try_next_blocker = true;   ///< next blocker along the sweep when one cannot be moved
+  std::vector<double> alternative_yaw_offsets_rad{-0.25, 0.25};  ///< other reach lines
+  bool reach_when_exhausted = true;  ///< "reach" when no blocker can be proposed any more
+  TargetScoreWeights weights;
+};
+
+/// One straight reach line and the objects it meets.
+struct ReachSweep {
+  Pose2 start_base, end_base;   ///< robot base poses (world)
+  Pose2 start_gripper, end_gripper;  ///< the gripper reference point at both ends
+  SweptVolume volume;
+  std::vector<int> blockers;    ///< indices into Scene::objects(), in the order met
+  std::vector<int> first_pose;  ///< volume.poses() index where each blocker is met
+
+  /// Whether a disc of radius `r` at (x, y) meets the swept volume.
+  bool intersectsDisc(double x, double y, double r) const { return volume.intersectsDisc(x, y, r); }
+};
+
+/// The outcome of one target search.
+struct TargetChoice {
+  bool found = false;
+  double x = 0.0, y = 0.0;  ///< target centre, world frame
+  int draws = 0;            ///< draws taken
+  bool near_regime = false;  ///< from the near region: within near_radius_m, >= min_move_m
+  int feasible = 0;         ///< feasible draws seen (kImproved scores all of them)
+};
+
+/// What the last next() decided and why, for tests and displays.
+struct HeuristicDecision {
+  ReachSweep sweep;      ///< the reach line used
+  int object = -1;       ///< pushed object (Scene::objects() index) or -1
+  TargetChoice target;   ///< its target, when object >= 0
+  std::string reason;    ///< one line, also lastReason()
+};
+
+class StraightLineHeuristic : public ActionSource {
+ public:
+  /// Throws InputError for a configuration out of range.
+  StraightLineHeuristic(HeuristicConfig config, uint64_t seed);
+
+  std::optional<HighLevelAction> next(const sim::World& current,
+                                      const std::vector<ActionOutcome>& history) override;
+  /// "straight-line-paper" or "straight-line-improved".
+  std::string name() const override;
+
+  /// Why the last next() returned what it did, e.g. "no free target for obj_3
+  /// outside the swept volume after 2000 draws".
+  const std::string& lastReason() const { return decision_.reason; }
+  const HeuristicDecision& lastDecision() const { return decision_; }
+  const HeuristicConfig& config() const { return config_; }
+
+  /// The direct reach line from the current robot pose: the final gripper yaw
+  /// points from the current gripper point at the goal (clamped).
+  ReachSweep sweep(const sim::World& world) const;
+  /// The reach line ending with gripper yaw `final_yaw` (clamped) and the goal
+  /// centre sim::graspDepthTarget() ahead of the gripper point.
+  ReachSweep sweepWithYaw(const sim::World& world, double final_yaw) const;
+
+  /// Searches a target for object `index` clear of `sweep` by the variant's
+  /// rule; never within target_radius_m of a point in `avoid` (next() passes
+  /// an object's failed targets there, kImproved only).
+  /// `stream` selects an independent random stream (next() uses the history
+  /// length).
+  TargetChoice placeTarget(const sim::World& world, const ReachSweep& sweep, int index,
+                           const std::vector<Pose2>& avoid, uint64_t stream) const;
+
+ private:
+  const RobotFootprint& footprint(const sim::World& world) const;
+  std::optional<HighLevelAction> nextPaper(const sim::World& world, uint64_t stream);
+  std::optional<HighLevelAction> nextImproved(const sim::World& world,
+                                              const std::vector<ActionOutcome>& history,
+                                              uint64_t stream);
+  // Records the decision and returns the push; `note` ends the reason.
+  std::optional<HighLevelAction> push(const sim::World& world, int index, const TargetChoice& t,
+                                      const std::string& note);
+
+  HeuristicConfig config_;
+  uint64_t seed_;
+  HeuristicDecision decision_;
+  // The footprint depends only on the scene: computed once per scene.
+  mutable std::shared_ptr<const sim::Scene> footprint_scene_;
+  mutable RobotFootprint footprint_;
+};
+
+}  // namespace grtc::planner

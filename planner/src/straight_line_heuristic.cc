@@ -1,0 +1,350 @@
+#include "grtc/planner/straight_line_heuristic.h"
+
+#include <fmt/format.h>
+#include <fmt/ranges.h>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <map>
+#include <numbers>
+#include <random>
+#include <tuple>
+
+#include "grtc/common/errors.h"
+#include "grtc/sim/grasp.h"
+
+namespace grtc::planner {
+namespace {
+
+uint64_t splitmix64(uint64_t x) {
+  x += 0x9E3779B97F4A7C15ull;
+  x = (x ^ (x >> 30)) * 0xBF58476D1CE4E5B9ull;
+  x = (x ^ (x >> 27)) * 0x94D049BB133111EBull;
+  return x ^ (x >> 31);
+}
+
+// Uniform doubles from the raw generator output: std::uniform_real_distribution
+// is implementation-defined, this is the same with every standard library.
+class Uniform {
+ public:
+  explicit Uniform(uint64_t seed) : gen_(seed) {}
+  double operator()(double lo, double hi) {
+    return lo + (hi - lo) * (static_cast<double>(gen_() >> 11) * 0x1.0p-53);
+  }
+
+ private:
+  std::mt19937_64 gen_;
+};
+
+struct Box {
+  double x0, x1, y0, y1;
+  bool empty() const { return !(x0 <= x1 && y0 <= y1); }
+};
+
+struct Disc {
+  double x, y, r;
+};
+
+struct Candidate {
+  double x, y;
+  bool near;
+};
+
+// Unit vector along the reach line (gripper start to end); its left normal is (-ty, tx).
+void lineAxes(const ReachSweep& s, double& tx, double& ty) {
+  const double dx = s.end_gripper.x - s.start_gripper.x, dy = s.end_gripper.y - s.start_gripper.y;
+  const double len = std::hypot(dx, dy);
+  tx = len > 1e-9 ? dx / len : std::cos(s.end_gripper.yaw);
+  ty = len > 1e-9 ? dy / len : std::sin(s.end_gripper.yaw);
+}
+
+}  // namespace
+
+StraightLineHeuristic::StraightLineHeuristic(HeuristicConfig config, uint64_t seed)
+    : config_(std::move(config)), seed_(seed) {
+  const HeuristicConfig& c = config_;
+  auto require = [](bool ok, const char* what) {
+    if (!ok) throw InputError(fmt::format("heuristic config: {}", what));
+  };
+  require(c.max_reach_yaw_rad >= 0 && c.max_reach_yaw_rad <= std::numbers::pi,
+          "max_reach_yaw_rad must be in [0, pi]");
+  require(c.sweep_step_m > 0 && c.sweep_step_rad > 0, "sweep steps must be positive");
+  require(c.margin_m >= 0 && c.wall_margin_m >= 0, "margins must not be negative");
+  require(c.near_radius_m > 0 && c.min_move_m >= 0, "near_radius_m > 0, min_move_m >= 0");
+  require(c.near_draws >= 0 && c.max_draws >= 1, "near_draws >= 0 and max_draws >= 1");
+  require(c.candidates >= 1 && c.retries_per_object >= 0, "candidates >= 1, retries >= 0");
+  require(c.target_radius_m >= 0, "target_radius_m must not be negative");
+}
+
+std::string StraightLineHeuristic::name() const {
+  return config_.variant == HeuristicVariant::kPaper ? "straight-line-paper"
+                                                     : "straight-line-improved";
+}
+
+const RobotFootprint& StraightLineHeuristic::footprint(const sim::World& world) const {
+  if (footprint_scene_ != world.scenePtr()) {
+    footprint_ = robotFootprint(world.scene());
+    footprint_scene_ = world.scenePtr();
+  }
+  return footprint_;
+}
+
+ReachSweep StraightLineHeuristic::sweep(const sim::World& world) const {
+  const Pose2 g = world.gripperPose();
+  const Pose2 goal = world.objectPose(world.scene().goalIndex());
+  return sweepWithYaw(world, std::atan2(goal.y - g.y, goal.x - g.x));
+}
+
+ReachSweep StraightLineHeuristic::sweepWithYaw(const sim::World& world, double final_yaw) const {
+  const sim::Scene& scene = world.scene();
+  const RobotFootprint& fp = footprint(world);
+  ReachSweep s;
+  s.start_base = world.robotPose();
+  s.start_gripper = sim::gripperPoseOf(scene, s.start_base);
+  // End: the goal centre at the grasp depth straight ahead of the gripper point.
+  const double yaw = std::clamp(wrapAngle(final_yaw), -config_.max_reach_yaw_rad,
+                                config_.max_reach_yaw_rad);
+  const Pose2 goal = world.objectPose(scene.goalIndex());
+  const double depth = sim::graspDepthTarget(scene);
+  s.end_gripper = {goal.x - depth * std::cos(yaw), goal.y - depth * std::sin(yaw), yaw};
+  // Inverse of sim::gripperPoseOf.
+  const Pose2& gb = scene.gripperInBase();
+  const double base_yaw = wrapAngle(yaw - gb.yaw);
+  const double c = std::cos(base_yaw), sn = std::sin(base_yaw);
+  s.end_base = {s.end_gripper.x - (c * gb.x - sn * gb.y),
+                s.end_gripper.y - (sn * gb.x + c * gb.y), base_yaw};
+  s.volume = SweptVolume(fp, interpolateStraight(s.start_base, s.end_base, fp.reach_m,
+                                                 config_.sweep_step_m, config_.sweep_step_rad));
+
+  // Blockers in the order met; at the same pose, the one nearer along the line.
+  double tx, ty;
+  lineAxes(s, tx, ty);
+  std::vector<std::tuple<int, double, int>> met;  // first pose, along-line position, index
+  const auto& objects = scene.objects();
+  for (int i = 0; i < static_cast<int>(objects.size()); ++i) {
+    if (i == scene.goalIndex()) continue;
+    const Pose2 p = world.objectPose(i);
+    const double r = objects[i].footprint_radius_m + config_.margin_m;
+    const int first = s.volume.firstPoseMeeting(p.x, p.y, r);
+    if (first >= 0) met.emplace_back(first, tx * p.x + ty * p.y, i);
+  }
+  std::sort(met.begin(), met.end());
+  for (const auto& [first, along, i] : met) {
+    s.blockers.push_back(i);
+    s.first_pose.push_back(first);
+  }
+  return s;
+}
+
+TargetChoice StraightLineHeuristic::placeTarget(const sim::World& world, const ReachSweep& sweep,
+                                                int index, const std::vector<Pose2>& avoid,
+                                                uint64_t stream) const {
+  const HeuristicConfig& c = config_;
+  const bool paper = c.variant == HeuristicVariant::kPaper;
+  const sim::Scene& scene = world.scene();
+  const auto& objects = scene.objects();
+  const double r = objects[index].footprint_radius_m;
+  const Pose2 p = world.objectPose(index);
+  const sim::ShelfInterior& shelf = scene.shelf();
+  const double inset = r + c.wall_margin_m;
+  const Box shelf_box{shelf.x_min + inset, shelf.x_max - inset, shelf.y_min + inset,
+                      shelf.y_max - inset};
+  const Box near_box{std::max(shelf_box.x0, p.x - c.near_radius_m),
+                     std::min(shelf_box.x1, p.x + c.near_radius_m),
+                     std::max(shelf_box.y0, p.y - c.near_radius_m),
+                     std::min(shelf_box.y1, p.y + c.near_radius_m)};
+  TargetChoice out;
+  if (shelf_box.empty()) return out;
+
+  std::vector<Disc> others;  // every other object, the goal included
+  for (int j = 0; j < static_cast<int>(objects.size()); ++j) {
+    if (j == index) continue;
+    const Pose2 q = world.objectPose(j);
+    others.push_back({q.x, q.y, objects[j].footprint_radius_m});
+  }
+  auto feasible = [&](double x, double y) {
+    if (sweep.intersectsDisc(x, y, r + c.margin_m)) return false;
+    for (const Disc& o : others)
+      if (std::hypot(x - o.x, y - o.y) < r + o.r + c.margin_m) return false;
+    for (const Pose2& a : avoid)
+      if (std::hypot(x - a.x, y - a.y) < c.target_radius_m) return false;
+    return true;
+  };
+
+  const uint64_t stream_key = stream * 0x10001ull + static_cast<uint64_t>(index);
+  Uniform uniform(splitmix64(seed_ ^ splitmix64(stream_key)));
+  std::vector<Candidate> candidates;
+  for (int draw = 1; draw <= c.max_draws; ++draw) {
+    const bool near = draw <= c.near_draws && !near_box.empty();
+    // kImproved: the near region's candidates, when there are any, are enough.
+    if (!paper && !near && !candidates.empty()) break;
+    const Box& b = near ? near_box : shelf_box;
+    const double x = uniform(b.x0, b.x1), y = uniform(b.y0, b.y1);
+    out.draws = draw;
+    const double moved = std::hypot(x - p.x, y - p.y);
+    if (near && moved < c.min_move_m) continue;
+    // kImproved: a target whose success disc already holds the object is a no-op push.
+    if (!paper && moved < c.target_radius_m) continue;
+    if (!feasible(x, y)) continue;
+    ++out.feasible;
+    if (paper) {  // the paper takes the first feasible draw
+      out.found = true;
+      out.x = x;
+      out.y = y;
+      out.near_regime = near;
+      return out;
+    }
+    candidates.push_back({x, y, near});
+    if (static_cast<int>(candidates.size()) >= c.candidates) break;
+  }
+  if (candidates.empty()) return out;
+
+  // kImproved: score the candidates. The side of the reach line that holds
+  // more of them has more free space there (draws are uniform over the region).
+  double tx, ty;
+  lineAxes(sweep, tx, ty);
+  auto side = [&](double x, double y) {
+    return (-ty * (x - sweep.start_gripper.x) + tx * (y - sweep.start_gripper.y)) >= 0 ? 1 : -1;
+  };
+  int balance = 0;
+  for (const Candidate& k : candidates) balance += side(k.x, k.y);
+  const int free_side = balance >= 0 ? 1 : -1;
+  const TargetScoreWeights& w = c.weights;
+  double best_score = -std::numeric_limits<double>::infinity();
+  for (const Candidate& k : candidates) {
+    const double ux = k.x - p.x, uy = k.y - p.y, dist = std::hypot(ux, uy);
+    const double along = (tx * ux + ty * uy) / dist, across = std::abs(-ty * ux + tx * uy) / dist;
+    // Clearance to the sweep counts up to the success disc's radius: only then
+    // does any successful push leave the object outside the swept volume.
+    const double sweep_gap = std::min(sweep.volume.distanceTo(k.x, k.y) - r, c.target_radius_m);
+    double object_gap = w.clearance_cap_m;
+    for (const Disc& o : others)
+      object_gap = std::min(object_gap, std::hypot(k.x - o.x, k.y - o.y) - r - o.r);
+    const double wall_gap = std::min({w.clearance_cap_m, k.x - r - shelf.x_min,
+                                      shelf.x_max - k.x - r, k.y - r - shelf.y_min,
+                                      shelf.y_max - k.y - r});
+    const double score = w.sweep_clearance * sweep_gap + w.object_clearance * object_gap +
+                         w.wall_clearance * wall_gap - w.distance * dist + w.sideways * across -
+                         w.backwards * std::max(0.0, -along) +
+                         (side(k.x, k.y) == free_side ? w.free_side : 0.0);
+    if (score > best_score) {
+      best_score = score;
+      out.found = true;
+      out.x = k.x;
+      out.y = k.y;
+      out.near_regime = k.near;
+    }
+  }
+  return out;
+}
+
+std::optional<HighLevelAction> StraightLineHeuristic::next(
+    const sim::World& current, const std::vector<ActionOutcome>& history) {
+  decision_ = {};
+  // The history length picks the random stream: a repeated call on the same
+  // state and history gives the same action, a call after a failure another.
+  const uint64_t stream = history.size();
+  return config_.variant == HeuristicVariant::kPaper ? nextPaper(current, stream)
+                                                     : nextImproved(current, history, stream);
+}
+
+std::optional<HighLevelAction> StraightLineHeuristic::push(const sim::World& world, int index,
+                                                           const TargetChoice& t,
+                                                           const std::string& note) {
+  const auto& o = world.scene().objects()[index];
+  decision_.object = index;
+  decision_.target = t;
+  decision_.reason = fmt::format("{} blocks the reach; push to ({:.3f}, {:.3f}) after {} draws{}",
+                                 o.name, t.x, t.y, t.draws, note);
+  return HighLevelAction::push(o.name, t.x, t.y);
+}
+
+std::optional<HighLevelAction> StraightLineHeuristic::nextPaper(const sim::World& world,
+                                                                uint64_t stream) {
+  decision_.sweep = sweep(world);
+  const ReachSweep& s = decision_.sweep;
+  if (s.blockers.empty()) {
+    decision_.reason = "nothing meets the straight reach: reach";
+    return HighLevelAction::reach();
+  }
+  const int index = s.blockers.front();
+  const TargetChoice t = placeTarget(world, s, index, {}, stream);
+  if (!t.found) {
+    decision_.object = index;
+    decision_.target = t;
+    decision_.reason = fmt::format("no free target for {} outside the swept volume after {} draws",
+                                   world.scene().objects()[index].name, t.draws);
+    return std::nullopt;
+  }
+  return push(world, index, t, "");
+}
+
+std::optional<HighLevelAction> StraightLineHeuristic::nextImproved(
+    const sim::World& world, const std::vector<ActionOutcome>& history, uint64_t stream) {
+  const HeuristicConfig& c = config_;
+  const sim::Scene& scene = world.scene();
+  // (d) Among the direct line and lines with other final yaws, the one meeting
+  // the fewest objects; ties keep the direct line (the paper's).
+  ReachSweep best = sweep(world);
+  const double direct_yaw = best.end_gripper.yaw;
+  for (double offset : c.alternative_yaw_offsets_rad) {
+    if (best.blockers.empty()) break;
+    const double yaw =
+        std::clamp(direct_yaw + offset, -c.max_reach_yaw_rad, c.max_reach_yaw_rad);
+    if (std::abs(yaw - direct_yaw) < 1e-9) continue;
+    ReachSweep other = sweepWithYaw(world, yaw);
+    if (other.blockers.size() < best.blockers.size()) best = std::move(other);
+  }
+  decision_.sweep = std::move(best);
+  const ReachSweep& s = decision_.sweep;
+  if (s.blockers.empty()) {
+    decision_.reason = fmt::format("nothing meets the straight reach (final yaw {:.2f}): reach",
+                                   s.end_gripper.yaw);
+    return HighLevelAction::reach();
+  }
+
+  // Failed targets per object since the last successful action (a success
+  // changed the state, so earlier failures say little about the new one).
+  std::map<int, std::vector<Pose2>> failed;
+  for (auto it = history.rbegin(); it != history.rend() && !it->success; ++it) {
+    const int i = it->action.isReach() ? -1 : scene.objectIndex(it->action.object);
+    if (i >= 0) failed[i].push_back({it->action.x, it->action.y, 0.0});
+  }
+
+  std::vector<std::string> passed_over;
+  for (int index : s.blockers) {
+    const std::string& name = scene.objects()[index].name;
+    const std::vector<Pose2>& avoid = failed[index];
+    // (b) An object is retried with a target away from its failed ones, up
+    // to retries_per_object times; then (c) the next blocker along the sweep.
+    if (static_cast<int>(avoid.size()) > c.retries_per_object) {
+      passed_over.push_back(fmt::format("{} failed {} times", name, avoid.size()));
+    } else {
+      const TargetChoice t = placeTarget(world, s, index, avoid, stream);
+      if (t.found) {
+        std::string note;
+        if (!avoid.empty())
+          note = fmt::format(" (retry {} of {})", avoid.size(), c.retries_per_object);
+        if (!passed_over.empty())
+          note += fmt::format("; passed over: {}", fmt::join(passed_over, "; "));
+        return push(world, index, t, note);
+      }
+      decision_.object = index;
+      decision_.target = t;
+      passed_over.push_back(fmt::format(
+          "no free target for {} outside the swept volume after {} draws", name, t.draws));
+    }
+    if (!c.try_next_blocker) break;
+  }
+  decision_.reason = fmt::format("{}", fmt::join(passed_over, "; "));
+  if (c.reach_when_exhausted) {
+    // The reach planner may still push past the clutter (robot-object contact
+    // is allowed); better than ending the session without trying.
+    decision_.reason += "; no blocker can be moved: reach anyway";
+    return HighLevelAction::reach();
+  }
+  return std::nullopt;
+}
+
+}  // namespace grtc::planner

@@ -1,0 +1,186 @@
+// Guided-RTC: action files, action validation, approaching states, sessions.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <fstream>
+
+#include "grtc/common/errors.h"
+#include "grtc/planner/guided_session.h"
+#include "grtc/planner/push_problem.h"
+#include "grtc/planner/scripted_source.h"
+#include "grtc/sim/grasp.h"
+#include "support/test_scenes.h"
+
+namespace grtc::planner {
+namespace {
+
+/// Goal at the back, one blocker straight in front of it, free space at the left.
+sim::SceneSpec blockedSpec() {
+  sim::SceneSpec s;
+  s.model_name = "blocked";
+  s.objects = {sim::cylinderAt("goal", 1.68, -0.047), sim::cylinderAt("blocker", 1.50, -0.047),
+               sim::cylinderAt("b2", 1.58, -0.02), sim::cylinderAt("b3", 1.58, -0.12),
+               sim::cylinderAt("side", 1.30, 0.20)};
+  s.goal_name = "goal";
+  return s;
+}
+
+std::string writeTemp(const std::string& name, const std::string& text) {
+  const std::string path = testing::TempDir() + "/" + name;
+  std::ofstream(path) << text;
+  return path;
+}
+
+TEST(ScriptedSource, ReadsPushesAndReachInOrder) {
+  const std::string path = writeTemp("actions_ok.jsonl",
+                                     "# recorded session\n"
+                                     "{\"action\": \"push\", \"object\": \"blocker\", \"x\": 1.5, \"y\": 0.15}\n"
+                                     "\n"
+                                     "{\"action\": \"reach\"}\n");
+  ScriptedSource source = ScriptedSource::fromFile(path);
+  ASSERT_EQ(source.size(), 2u);
+  sim::World world(test::load(blockedSpec()));
+  const auto first = source.next(world, {});
+  ASSERT_TRUE(first.has_value());
+  EXPECT_FALSE(first->isReach());
+  EXPECT_EQ(first->object, "blocker");
+  EXPECT_DOUBLE_EQ(first->y, 0.15);
+  EXPECT_TRUE(source.next(world, {})->isReach());
+  EXPECT_FALSE(source.next(world, {}).has_value());
+  // What formatActions writes, parse reads back.
+  const auto again = ScriptedSource::parse(formatActions({*first, HighLevelAction::reach()}), "roundtrip");
+  ASSERT_EQ(again.size(), 2u);
+  EXPECT_EQ(again[0].object, "blocker");
+  EXPECT_DOUBLE_EQ(again[0].x, 1.5);
+}
+
+TEST(ScriptedSource, RejectsBadFilesNamingFileAndLine) {
+  EXPECT_THROW(ScriptedSource::fromFile(testing::TempDir() + "/no_such_actions.jsonl"), InputError);
+  auto message = [](const std::string& text) {
+    try {
+      ScriptedSource::parse(text, "f.jsonl");
+    } catch (const InputError& e) {
+      return std::string(e.what());
+    }
+    return std::string("accepted");
+  };
+  EXPECT_EQ(message("{\"action\": \"reach\"}\nnot json\n"), "action file f.jsonl:2: not a JSON object");
+  EXPECT_NE(message("{\"action\": \"push\", \"object\": \"a\", \"x\": 1}\n").find("'y'"), std::string::npos);
+  EXPECT_NE(message("{\"action\": \"fly\"}\n").find("unknown action 'fly'"), std::string::npos);
+  EXPECT_NE(message("{\"action\": \"push\", \"object\": 3, \"x\": 1, \"y\": 0}\n").find("'object'"),
+            std::string::npos);
+}
+
+TEST(ValidateAction, RejectsUnknownGoalNonFiniteAndOutside) {
+  auto scene = test::load(blockedSpec());
+  EXPECT_NO_THROW(validateAction(*scene, HighLevelAction::push("blocker", 1.5, 0.15)));
+  EXPECT_NO_THROW(validateAction(*scene, HighLevelAction::reach()));
+  EXPECT_THROW(validateAction(*scene, HighLevelAction::push("nope", 1.5, 0.1)), InputError);
+  EXPECT_THROW(validateAction(*scene, HighLevelAction::push("goal", 1.5, 0.1)), InputError);
+  EXPECT_THROW(validateAction(*scene, HighLevelAction::push("blocker", NAN, 0.1)), InputError);
+  EXPECT_THROW(validateAction(*scene, HighLevelAction::push("blocker", 1.5, INFINITY)), InputError);
+  EXPECT_THROW(validateAction(*scene, HighLevelAction::push("blocker", 1.5, 0.23)), InputError);  // r counted
+  EXPECT_THROW(validateAction(*scene, HighLevelAction::push("blocker", 2.5, 0.0)), InputError);
+}
+
+TEST(ApproachStates, InHandHoldsTheObjectSideHasItBesideTheFingers) {
+  sim::World world(test::load(blockedSpec()));
+  const int blocker = world.scene().objectIndex("blocker");
+  const Pose2 o = world.objectPose(blocker);
+  // Push straight along +x, away from every wall.
+  const auto states = approachStates(world, blocker, o.x + 0.15, o.y);
+  ASSERT_GE(states.size(), 2u);
+  bool saw_in_hand = false, saw_side = false;
+  for (const ApproachState& s : states) {
+    // The object in the gripper frame of the candidate.
+    const double dx = o.x - s.gripper.x, dy = o.y - s.gripper.y;
+    const double depth = std::cos(s.gripper.yaw) * dx + std::sin(s.gripper.yaw) * dy;
+    const double lateral = -std::sin(s.gripper.yaw) * dx + std::cos(s.gripper.yaw) * dy;
+    const double r = world.scene().objects()[blocker].footprint_radius_m;
+    const sim::GripperGeometry& g = world.scene().gripper();
+    if (s.kind == ApproachState::Kind::kInHand) {
+      saw_in_hand = true;
+      EXPECT_NEAR(depth, 0.055, 1e-9);
+      EXPECT_NEAR(lateral, 0.0, 1e-9);
+      EXPECT_LE(std::abs(lateral) + r, g.inner_half_gap_m);  // between the fingers
+      EXPECT_GT(depth, 0.0);
+    } else {
+      saw_side = true;
+      EXPECT_NEAR(std::abs(lateral), 0.12, 1e-9);  // beside the fingers, not between
+      EXPECT_NEAR(depth, 0.0, 1e-9);
+      EXPECT_GT(std::abs(lateral) - r, g.inner_half_gap_m + 0.012);  // outside the finger's outer face
+    }
+    // The robot clears the shelf there.
+    sim::World probe(world.scenePtr());
+    probe.setRobotPose(s.base);
+    EXPECT_NE(probe.checkState(), sim::Violation::kRobotTouchesShelf);
+    EXPECT_NEAR(sim::gripperPoseOf(world.scene(), s.base).x, s.gripper.x, 1e-9);
+  }
+  EXPECT_TRUE(saw_in_hand && saw_side);
+}
+
+TEST(ApproachStates, CandidatesNearAWallAreRotatedClear) {
+  // An object close to the right wall, pushed along it (+x): the straight
+  // in-hand approach would put the right finger against the wall, so it must
+  // be rotated about the object.
+  sim::SceneSpec spec = blockedSpec();
+  spec.objects.push_back(sim::cylinderAt("near_wall", 1.60, -0.29));
+  sim::World world(test::load(spec));
+  const int index = world.scene().objectIndex("near_wall");
+  const Pose2 o = world.objectPose(index);
+  const auto states = approachStates(world, index, o.x + 0.15, o.y);
+  ASSERT_FALSE(states.empty());
+  for (const ApproachState& s : states) {
+    sim::World probe(world.scenePtr());
+    probe.setRobotPose(s.base);
+    EXPECT_NE(probe.checkState(), sim::Violation::kRobotTouchesShelf);
+  }
+  const bool any_rotated = std::any_of(states.begin(), states.end(),
+                                       [](const ApproachState& s) { return s.rotation_rad != 0.0; });
+  EXPECT_TRUE(any_rotated);
+}
+
+TEST(GuidedSession, RejectedActionsAreRecordedAndTheSessionGoesOn) {
+  auto scene = test::load(blockedSpec());
+  sim::World world(scene);
+  ScriptedSource source({HighLevelAction::push("nope", 1.5, 0.1), HighLevelAction::push("blocker", 1.5, 0.5)},
+                        "bad");
+  GuidedConfig config;
+  config.overall_time_s = 20;
+  const SessionResult r = runGuidedSession(scene, world.snapshot(), source, config);
+  EXPECT_FALSE(r.success);
+  EXPECT_EQ(r.failure_reason, "source_exhausted");
+  EXPECT_EQ(r.proposed_actions, 2);
+  EXPECT_EQ(r.successful_actions, 0);
+  ASSERT_EQ(r.actions.size(), 2u);
+  EXPECT_EQ(r.actions[0].outcome.failed_phase, "rejected");
+  EXPECT_NE(r.actions[0].outcome.reason.find("unknown object 'nope'"), std::string::npos);
+  EXPECT_EQ(r.actions[1].outcome.failed_phase, "rejected");
+  EXPECT_EQ(r.failures.at("rejected:" + r.actions[0].outcome.reason), 1);
+  EXPECT_TRUE(r.executed.controls.empty());
+}
+
+TEST(GuidedSession, ScriptedPushThenReachSucceeds) {
+  auto scene = test::load(blockedSpec());
+  sim::World world(scene);
+  ScriptedSource source({HighLevelAction::push("blocker", 1.50, 0.15), HighLevelAction::reach()}, "blocked");
+  GuidedConfig config;
+  config.overall_time_s = 120;
+  config.seed = 1;
+  const SessionResult r = runGuidedSession(scene, world.snapshot(), source, config);
+  ASSERT_TRUE(r.success) << r.failure_reason;
+  EXPECT_EQ(r.proposed_actions, 1);
+  EXPECT_EQ(r.successful_actions, 1);
+  EXPECT_GT(r.reach_time_s, 0.0);
+  EXPECT_LE(r.guidance_time_s + r.action_planning_time_s + r.reach_time_s, r.total_time_s + 1e-9);
+  // Executing the recorded controls from the start reproduces the session's
+  // end: the goal in the gripper.
+  sim::World fresh(scene);
+  const Resimulation again = resimulate(fresh, fresh.snapshot(), r.executed,
+                                        [](const sim::World& w) { return w.goalReached(); });
+  EXPECT_TRUE(again.ok());
+  EXPECT_EQ(again.final_state, r.final_state);
+}
+
+}  // namespace
+}  // namespace grtc::planner

@@ -1,0 +1,349 @@
+// The straight-line heuristic (paper, Algorithm 2) and its improved variant:
+// the blocker it names, the constraints its targets satisfy, bounded search,
+// determinism, retries.
+#include <fmt/format.h>
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+
+#include "grtc/common/errors.h"
+#include "grtc/planner/straight_line_heuristic.h"
+#include "grtc/sim/grasp.h"
+#include "support/test_scenes.h"
+
+namespace grtc::planner {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+HeuristicConfig paperConfig() {
+  HeuristicConfig c;
+  c.variant = HeuristicVariant::kPaper;
+  return c;
+}
+
+// Improved, but on the direct line only, so the blocker is the paper's.
+HeuristicConfig improvedDirectConfig() {
+  HeuristicConfig c;
+  c.alternative_yaw_offsets_rad.clear();
+  return c;
+}
+
+// Goal straight ahead at the back of the shelf, at the start gripper's y.
+sim::SceneSpec corridorSpec(const std::vector<sim::ObjectSpec>& others) {
+  sim::SceneSpec spec;
+  spec.model_name = "corridor";
+  const Pose2 g = sim::gripperPoseForBase(spec.robot_base);
+  spec.objects.push_back(sim::cylinderAt("goal", 1.70, g.y));
+  for (const auto& o : others) spec.objects.push_back(o);
+  spec.goal_name = "goal";
+  return spec;
+}
+
+double startGripperY() { return sim::gripperPoseForBase(sim::SceneSpec{}.robot_base).y; }
+
+std::shared_ptr<const sim::Scene> benchScene(int n) {
+  char name[64];
+  std::snprintf(name, sizeof name, "/scenes/bench/scene_%02d.xml", n);
+  return sim::Scene::loadFile(std::string(GRTC_SOURCE_DIR) + name);
+}
+
+TEST(HeuristicFootprint, GripperAndWristInTheObjectBandForearmAbove) {
+  sim::World world(test::load(test::easyReachSpec()));
+  const RobotFootprint fp = robotFootprint(world.scene());
+  EXPECT_NEAR(fp.band_z_min, sim::ShelfDims::kTableTopZ, 1e-9);
+  EXPECT_NEAR(fp.band_z_max, sim::ShelfDims::kTableTopZ + 0.1, 1e-9);
+  std::vector<std::string> names = fp.geoms;
+  std::sort(names.begin(), names.end());
+  EXPECT_EQ(names, (std::vector<std::string>{"finger_left", "finger_right", "palm", "wrist"}));
+  for (size_t i = 0; i < fp.rects.size(); ++i) {
+    if (fp.geoms[i] != "palm") continue;
+    EXPECT_NEAR(fp.rects[i].cx, sim::RobotDims::kGripperX - 0.0875, 1e-9);
+    EXPECT_NEAR(fp.rects[i].cy, sim::RobotDims::kGripperY, 1e-9);
+    EXPECT_NEAR(fp.rects[i].half_x, 0.0425, 1e-9);
+    EXPECT_NEAR(fp.rects[i].half_y, 0.05, 1e-9);
+    EXPECT_NEAR(fp.rects[i].yaw, 0.0, 1e-9);
+  }
+}
+
+TEST(HeuristicSweep, EndsGraspingTheGoalAndAnswersDiscQueries) {
+  sim::World world(test::load(corridorSpec({})));
+  StraightLineHeuristic h(paperConfig(), 1);
+  const ReachSweep s = h.sweep(world);
+  const Pose2 goal = world.objectPose(world.scene().goalIndex());
+  EXPECT_TRUE(sim::graspStatusOf(world.scene(), s.end_base, goal.x, goal.y).reached());
+  EXPECT_NEAR(s.start_base.x, world.robotPose().x, 1e-12);
+  ASSERT_GE(s.volume.poses().size(), 2u);
+  for (size_t i = 1; i < s.volume.poses().size(); ++i)  // steps of at most 5 mm here (no yaw)
+    EXPECT_LE(std::hypot(s.volume.poses()[i].x - s.volume.poses()[i - 1].x,
+                         s.volume.poses()[i].y - s.volume.poses()[i - 1].y), 0.005 + 1e-12);
+  const double y = startGripperY();
+  EXPECT_TRUE(s.intersectsDisc(1.45, y, 0.03));
+  // Beside the fingers: their outer half span is 0.051 m.
+  EXPECT_TRUE(s.intersectsDisc(1.45, y + 0.08, 0.03));
+  EXPECT_FALSE(s.intersectsDisc(1.45, y + 0.09, 0.03));
+  EXPECT_FALSE(s.intersectsDisc(1.45, 0.2, 0.03));
+  EXPECT_TRUE(s.blockers.empty());
+}
+
+TEST(HeuristicBlocker, NamesTheObjectInTheCorridorNotTheOneBeside) {
+  const double y = startGripperY();
+  auto scene = test::load(corridorSpec({sim::cylinderAt("front", 1.45, y + 0.01),
+                                        sim::cylinderAt("off", 1.45, 0.18)}));
+  for (const HeuristicConfig& c : {paperConfig(), improvedDirectConfig()}) {
+    sim::World world(scene);
+    StraightLineHeuristic h(c, 3);
+    const auto a = h.next(world, {});
+    ASSERT_TRUE(a) << h.lastReason();
+    EXPECT_FALSE(a->isReach());
+    EXPECT_EQ(a->object, "front") << h.name();
+    EXPECT_EQ(h.lastDecision().sweep.blockers.size(), 1u);
+    EXPECT_NE(h.lastReason().find("front blocks the reach"), std::string::npos) << h.lastReason();
+  }
+}
+
+TEST(HeuristicBlocker, OfTwoInTheCorridorTheNearerOne) {
+  const double y = startGripperY();
+  auto scene = test::load(corridorSpec({sim::cylinderAt("far", 1.55, y - 0.01),
+                                        sim::cylinderAt("near", 1.35, y + 0.02)}));
+  sim::World world(scene);
+  for (const HeuristicConfig& c : {paperConfig(), improvedDirectConfig()}) {
+    StraightLineHeuristic h(c, 5);
+    const auto a = h.next(world, {});
+    ASSERT_TRUE(a) << h.lastReason();
+    EXPECT_EQ(a->object, "near") << h.name();
+    const ReachSweep& s = h.lastDecision().sweep;
+    ASSERT_EQ(s.blockers.size(), 2u);
+    EXPECT_LT(s.first_pose[0], s.first_pose[1]);
+  }
+}
+
+TEST(HeuristicBlocker, NothingInTheWayMeansReach) {
+  sim::World world(test::load(test::easyReachSpec()));
+  for (HeuristicVariant v : {HeuristicVariant::kPaper, HeuristicVariant::kImproved}) {
+    HeuristicConfig c;
+    c.variant = v;
+    StraightLineHeuristic h(c, 1);
+    const auto a = h.next(world, {});
+    ASSERT_TRUE(a);
+    EXPECT_TRUE(a->isReach()) << h.lastReason();
+  }
+}
+
+// Every constraint the heuristic claims for its targets, on the bench scenes.
+void expectTargetConstraints(const sim::World& world, const HeuristicConfig& c,
+                             const HeuristicDecision& d) {
+  const auto& objects = world.scene().objects();
+  const sim::MovableObject& o = objects[d.object];
+  const double r = o.footprint_radius_m;
+  const double x = d.target.x, y = d.target.y;
+  const Pose2 p = world.objectPose(d.object);
+  EXPECT_TRUE(world.scene().shelf().containsDisc(x, y, r + c.wall_margin_m - 1e-12)) << o.name;
+  EXPECT_FALSE(d.sweep.intersectsDisc(x, y, r + c.margin_m)) << o.name;
+  for (int j = 0; j < static_cast<int>(objects.size()); ++j) {
+    if (j == d.object) continue;
+    const Pose2 q = world.objectPose(j);
+    EXPECT_GE(std::hypot(x - q.x, y - q.y), r + objects[j].footprint_radius_m + c.margin_m)
+        << o.name << " against " << objects[j].name;
+  }
+  const double moved = std::hypot(x - p.x, y - p.y);
+  if (d.target.near_regime) {
+    EXPECT_LE(std::abs(x - p.x), c.near_radius_m);
+    EXPECT_LE(std::abs(y - p.y), c.near_radius_m);
+    EXPECT_GE(moved, c.min_move_m);
+    EXPECT_LE(d.target.draws, c.near_draws);
+  }
+  if (c.variant == HeuristicVariant::kImproved) {
+    EXPECT_GE(moved, c.target_radius_m);
+  }
+  EXPECT_LE(d.target.draws, c.max_draws);
+}
+
+TEST(HeuristicTargets, SatisfyEveryConstraintOnTheBenchScenes) {
+  int pushes = 0, near = 0;
+  for (int n = 1; n <= 10; ++n) {
+    sim::World world(benchScene(n));
+    for (HeuristicVariant v : {HeuristicVariant::kPaper, HeuristicVariant::kImproved}) {
+      HeuristicConfig c;
+      c.variant = v;
+      for (uint64_t seed = 1; seed <= 20; ++seed) {
+        StraightLineHeuristic h(c, seed);
+        const auto a = h.next(world, {});
+        ASSERT_TRUE(a) << "scene " << n << ": " << h.lastReason();
+        if (a->isReach()) continue;  // kImproved may find a line with no blocker
+        const HeuristicDecision& d = h.lastDecision();
+        ASSERT_GE(d.object, 0);
+        EXPECT_EQ(a->object, world.scene().objects()[d.object].name);
+        EXPECT_EQ(a->x, d.target.x);
+        EXPECT_EQ(a->y, d.target.y);
+        if (v == HeuristicVariant::kPaper) {
+          EXPECT_EQ(d.object, d.sweep.blockers.front());
+        }
+        expectTargetConstraints(world, c, d);
+        EXPECT_NO_THROW(validateAction(world.scene(), *a));
+        ++pushes;
+        near += d.target.near_regime;
+      }
+    }
+  }
+  EXPECT_GT(pushes, 200);
+  EXPECT_GT(near, pushes / 2);  // the bench scenes leave room near most blockers
+}
+
+TEST(HeuristicTargets, ImprovedLineMeetsNoMoreObjectsThanTheDirectOne) {
+  for (int n = 1; n <= 10; ++n) {
+    sim::World world(benchScene(n));
+    StraightLineHeuristic h(HeuristicConfig{}, 1);
+    ASSERT_TRUE(h.next(world, {}));
+    EXPECT_LE(h.lastDecision().sweep.blockers.size(), h.sweep(world).blockers.size());
+  }
+}
+
+// 81 cylinders on a 0.065 m grid fill the shelf: 5 mm gaps, no free target.
+sim::SceneSpec fullShelfSpec() {
+  sim::SceneSpec spec;
+  spec.model_name = "full_shelf";
+  using S = sim::ShelfDims;
+  for (int i = 0; i < 9; ++i)
+    for (int j = 0; j < 9; ++j)
+      spec.objects.push_back(sim::cylinderAt(fmt::format("o{}_{}", i, j),
+                                             S::kInteriorXMin + 0.031 + 0.065 * i,
+                                             S::kInteriorYMin + 0.031 + 0.065 * j));
+  spec.goal_name = "o8_4";  // at the back, near the start gripper's y
+  return spec;
+}
+
+TEST(HeuristicTargets, FullShelfGivesUpQuicklyWithAReason) {
+  sim::World world(test::load(fullShelfSpec()));
+  {
+    StraightLineHeuristic h(paperConfig(), 1);
+    const auto t0 = Clock::now();
+    EXPECT_FALSE(h.next(world, {}));
+    const double ms = std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
+    EXPECT_LT(ms, 1000.0);
+    EXPECT_NE(h.lastReason().find("no free target for"), std::string::npos) << h.lastReason();
+    EXPECT_NE(h.lastReason().find("after 2000 draws"), std::string::npos) << h.lastReason();
+    std::printf("full shelf, paper: %.2f ms: %s\n", ms, h.lastReason().c_str());
+  }
+  HeuristicConfig c;
+  c.reach_when_exhausted = false;
+  StraightLineHeuristic h(c, 1);
+  const auto t0 = Clock::now();
+  EXPECT_FALSE(h.next(world, {}));
+  const double ms = std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
+  EXPECT_LT(ms, 5000.0);  // every blocker on the line tries its 2000 draws
+  EXPECT_NE(h.lastReason().find("no free target for"), std::string::npos) << h.lastReason();
+  std::printf("full shelf, improved: %.2f ms\n", ms);
+  // By default the improved variant tries the reach instead of ending.
+  StraightLineHeuristic reaching(HeuristicConfig{}, 1);
+  const auto a = reaching.next(world, {});
+  ASSERT_TRUE(a);
+  EXPECT_TRUE(a->isReach());
+  EXPECT_NE(reaching.lastReason().find("reach anyway"), std::string::npos);
+}
+
+TEST(HeuristicDeterminism, SameSeedStateAndHistorySameAction) {
+  sim::World world(benchScene(3));
+  for (HeuristicVariant v : {HeuristicVariant::kPaper, HeuristicVariant::kImproved}) {
+    HeuristicConfig c;
+    c.variant = v;
+    StraightLineHeuristic a(c, 42), b(c, 42), other(c, 43);
+    const auto first = a.next(world, {});
+    ASSERT_TRUE(first);
+    EXPECT_EQ(a.next(world, {})->x, first->x);  // repeated calls do not drift
+    const auto same = b.next(world, {});
+    ASSERT_TRUE(same);
+    EXPECT_EQ(same->object, first->object);
+    EXPECT_EQ(same->x, first->x);
+    EXPECT_EQ(same->y, first->y);
+    const auto diff = other.next(world, {});
+    ASSERT_TRUE(diff);
+    EXPECT_TRUE(diff->x != first->x || diff->y != first->y);
+  }
+}
+
+TEST(HeuristicImproved, RetriesAFailedObjectWithADifferentTargetThenMovesOn) {
+  const double y = startGripperY();
+  auto scene = test::load(corridorSpec({sim::cylinderAt("near", 1.35, y + 0.02),
+                                        sim::cylinderAt("far", 1.55, y - 0.01)}));
+  sim::World world(scene);
+  HeuristicConfig c = improvedDirectConfig();
+  StraightLineHeuristic h(c, 7);
+  const auto first = h.next(world, {});
+  ASSERT_TRUE(first && !first->isReach());
+  ASSERT_EQ(first->object, "near");
+
+  std::vector<ActionOutcome> history;
+  auto fail = [&](const HighLevelAction& a, const char* phase) {
+    history.push_back({a, false, phase, "timeout"});
+  };
+  fail(*first, "approach");
+  const auto retry = h.next(world, history);
+  ASSERT_TRUE(retry) << h.lastReason();
+  EXPECT_EQ(retry->object, "near");
+  EXPECT_GE(std::hypot(retry->x - first->x, retry->y - first->y), c.target_radius_m);
+  EXPECT_NE(h.lastReason().find("(retry 1 of 2)"), std::string::npos) << h.lastReason();
+
+  fail(*retry, "push");
+  const auto second_retry = h.next(world, history);
+  ASSERT_TRUE(second_retry);
+  EXPECT_EQ(second_retry->object, "near");
+  fail(*second_retry, "push");
+  const auto moved_on = h.next(world, history);  // three failures: retries used up
+  ASSERT_TRUE(moved_on);
+  EXPECT_EQ(moved_on->object, "far") << h.lastReason();
+  EXPECT_NE(h.lastReason().find("near failed 3 times"), std::string::npos) << h.lastReason();
+
+  // A success in between starts the count again.
+  history.push_back({HighLevelAction::push("far", 1.5, 0.15), true, "", ""});
+  const auto after_success = h.next(world, history);
+  ASSERT_TRUE(after_success);
+  EXPECT_EQ(after_success->object, "near");
+
+  // The paper variant has no memory: it names the first blocker again.
+  StraightLineHeuristic paper(paperConfig(), 7);
+  history.pop_back();
+  EXPECT_EQ(paper.next(world, history)->object, "near");
+}
+
+TEST(HeuristicConfigCheck, RejectsOutOfRangeValues) {
+  HeuristicConfig c;
+  c.max_draws = 0;
+  EXPECT_THROW(StraightLineHeuristic(c, 1), InputError);
+  c = {};
+  c.sweep_step_m = 0;
+  EXPECT_THROW(StraightLineHeuristic(c, 1), InputError);
+  EXPECT_EQ(StraightLineHeuristic(paperConfig(), 1).name(), "straight-line-paper");
+  EXPECT_EQ(StraightLineHeuristic(HeuristicConfig{}, 1).name(), "straight-line-improved");
+}
+
+TEST(HeuristicTiming, NextIsFastOnTheBenchScenes) {
+  for (HeuristicVariant v : {HeuristicVariant::kPaper, HeuristicVariant::kImproved}) {
+    HeuristicConfig c;
+    c.variant = v;
+    double total_ms = 0.0, worst_ms = 0.0;
+    int calls = 0;
+    for (int n = 1; n <= 10; ++n) {
+      sim::World world(benchScene(n));
+      StraightLineHeuristic h(c, 1);
+      h.next(world, {});  // the footprint is computed once per scene
+      for (uint64_t k = 0; k < 10; ++k) {
+        std::vector<ActionOutcome> history(k);  // a new random stream per call
+        const auto t0 = Clock::now();
+        h.next(world, history);
+        const double ms = std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
+        total_ms += ms, worst_ms = std::max(worst_ms, ms), ++calls;
+      }
+    }
+    std::printf("next() %s: mean %.3f ms, worst %.3f ms over %d calls\n",
+                v == HeuristicVariant::kPaper ? "paper" : "improved", total_ms / calls, worst_ms,
+                calls);
+    EXPECT_LT(worst_ms, 500.0);  // generous: a bound, not a benchmark
+  }
+}
+
+}  // namespace
+}  // namespace grtc::planner
