@@ -102,6 +102,7 @@ std::vector<ApproachState> approachStates(const sim::World& world, int object_in
   scratch.restore(world.snapshot());
   const Pose2 o = world.objectPose(object_index);
   const double push_dir = std::atan2(target_y - o.y, target_x - o.x);
+  const double push_distance = std::hypot(target_y - o.y, target_x - o.x);
 
   // Gripper pose for a candidate kind, approach direction `dir` and gripper yaw offset.
   auto candidate = [&](double offset, double dir, double yaw_offset) {
@@ -122,6 +123,8 @@ std::vector<ApproachState> approachStates(const sim::World& world, int object_in
       const double rot = (i % 2 == 1 ? 1 : -1) * ((i + 1) / 2) * params.rotation_step_rad;
       const Pose2 g = candidate(k.offset, push_dir + rot, k.yaw_offset);
       if (std::abs(g.yaw) > params.max_gripper_yaw_rad || !withinShelf(world.scene().shelf(), g)) continue;
+      // Pushing along the rotated direction would miss the target by this much.
+      if (push_distance * std::abs(std::sin(rot)) > params.max_miss_m) continue;
       ApproachState s;
       s.kind = k.kind;
       s.rotation_rad = rot;
@@ -131,6 +134,9 @@ std::vector<ApproachState> approachStates(const sim::World& world, int object_in
       }
     }
   }
+  std::stable_sort(found.begin(), found.end(), [](const ApproachState& a, const ApproachState& b) {
+    return std::abs(a.rotation_rad) < std::abs(b.rotation_rad);
+  });
   return found;
 }
 
@@ -147,9 +153,10 @@ GoalSpec approachGoal(const std::vector<ApproachState>& candidates, ApproachTole
                 {}};
   // Straight to each candidate, and via a point 0.1 m back along the gripper
   // axis (so the fingers arrive head-on rather than sweeping across the object).
+  spec.direct_stops_at_goal = false;
   spec.direct_paths = [candidates](const sim::World& w) {
     std::vector<BasePath> paths;
-    for (const ApproachState& c : candidates) {
+    for (const ApproachState& c : candidates) {  // least rotated first
       const Pose2 back{c.gripper.x - 0.1 * std::cos(c.gripper.yaw), c.gripper.y - 0.1 * std::sin(c.gripper.yaw),
                        c.gripper.yaw};
       paths.push_back({basePoseFor(w.scene(), back), c.base});
@@ -169,16 +176,22 @@ GoalSpec pushGoal(int object_index, double x, double y, double radius_m) {
                   return std::hypot(p.x - x, p.y - y) <= radius_m;
                 },
                 {}};
-  // Carry the base along the push direction by the object's distance to the
-  // target plus contact slack; the goal test stops it once the object is in.
+  // Carry the base along the push direction, and along the direction from the
+  // gripper to the object (a rotated approaching state pushes that way), far
+  // enough to bring the object level with the target plus contact slack; the
+  // goal test stops the motion once the object is in its disc.
   spec.direct_paths = [=](const sim::World& w) {
     const Pose2 p = w.objectPose(object_index);
     const Pose2 base = w.robotPose();
-    const double d = std::hypot(x - p.x, y - p.y);
-    if (d < 1e-9) return std::vector<BasePath>{};
-    const double ux = (x - p.x) / d, uy = (y - p.y) / d;
+    const Pose2 g = w.gripperPose();
     std::vector<BasePath> paths;
-    for (double slack : {0.1, 0.05}) paths.push_back({{base.x + (d + slack) * ux, base.y + (d + slack) * uy, base.yaw}});
+    for (double dir : {std::atan2(y - p.y, x - p.x), std::atan2(p.y - g.y, p.x - g.x)}) {
+      const double ux = std::cos(dir), uy = std::sin(dir);
+      const double along = (x - p.x) * ux + (y - p.y) * uy;
+      if (along <= 0) continue;
+      for (double slack : {0.1, 0.05})
+        paths.push_back({{base.x + (along + slack) * ux, base.y + (along + slack) * uy, base.yaw}});
+    }
     return paths;
   };
   return spec;

@@ -86,11 +86,12 @@ GoalSpec reachGoal() {
     const double facing = std::clamp(std::atan2(goal.y - g.y, goal.x - g.x), -0.5, 0.5);
     std::vector<BasePath> paths;
     for (double yaw : {facing, 0.0}) {
-      // Pre-grasp 0.12 m short of the grasp, then a little past it: the goal
-      // test stops the motion where the object sits in the gripper.
+      // Straight to a little past the grasp, or via a pre-grasp 0.12 m short of
+      // it: the goal test stops the motion where the object sits in the gripper.
       const double c = std::cos(yaw), s = std::sin(yaw);
       const double depth = sim::graspDepthTarget(scene);
       auto at = [&](double d) { return basePoseFor(scene, {goal.x - d * c, goal.y - d * s, yaw}); };
+      paths.push_back({at(depth - 0.02)});  // the straight line the heuristic swept
       paths.push_back({at(depth + 0.12), at(depth - 0.02)});
     }
     return paths;
@@ -99,7 +100,9 @@ GoalSpec reachGoal() {
 }
 
 Plan drivePath(sim::World& world, const sim::Snapshot& start, const BasePath& path,
-               const ControlBounds& bounds, double control_duration_s, const WorldGoalTest& goal) {
+               const ControlBounds& bounds, double control_duration_s, const WorldGoalTest& goal,
+               bool stop_at_goal) {
+  const WorldGoalTest no_stop;
   world.restore(start);
   const double dt = world.model()->opt.timestep;
   Plan plan;
@@ -112,14 +115,14 @@ Plan drivePath(sim::World& world, const sim::Snapshot& start, const BasePath& pa
     const double total_s = controls * control_duration_s;
     const sim::Twist twist{dx / total_s, dy / total_s, dyaw / total_s};
     for (int k = 0; k < controls; ++k) {
-      const sim::RolloutResult r = world.applyTwistUntil(twist, control_duration_s, goal);
+      const sim::RolloutResult r = world.applyTwistUntil(twist, control_duration_s, stop_at_goal ? goal : no_stop);
       if (!r.valid()) return {};
       plan.controls.push_back(twist);
       plan.durations_s.push_back(r.steps * dt);
       if (r.stopped) return plan;
     }
   }
-  return {};
+  return !stop_at_goal && goal(world) ? plan : Plan{};
 }
 
 PlanResult planRtc(const std::shared_ptr<const sim::Scene>& scene, const sim::Snapshot& start,
@@ -135,7 +138,8 @@ PlanResult planRtc(const std::shared_ptr<const sim::Scene>& scene, const sim::Sn
     sim::World world(scene);
     world.restore(start);
     for (const BasePath& path : goal.direct_paths(world)) {
-      Plan plan = drivePath(world, start, path, config.bounds, config.control_duration_s, goal.reached);
+      Plan plan = drivePath(world, start, path, config.bounds, config.control_duration_s, goal.reached,
+                            goal.direct_stops_at_goal);
       if (plan.controls.empty()) continue;
       PlanResult result;
       result.resim = resimulate(world, start, plan, goal.reached);

@@ -423,8 +423,13 @@ void renderScene(const World& world, const std::string& out_path, const RenderOp
                      cairo_surface_destroy);
   check(cairo_surface_status(surface.get()), out_path);
   {
+    // Geom poses come from kinematics, which a restored snapshot leaves stale:
+    // draw a scratch copy brought up to date, so `world` stays untouched.
+    World current(world.scenePtr(), world.limits());
+    current.restore(world.snapshot());
+    current.checkState();
     ContextPtr cr(cairo_create(surface.get()), cairo_destroy);
-    draw(cr.get(), Painter(cr.get(), v), world, opts);
+    draw(cr.get(), Painter(cr.get(), v), current, opts);
     check(cairo_status(cr.get()), out_path);
   }
   if (ext == ".png") check(cairo_surface_write_to_png(surface.get(), out_path.c_str()), out_path);

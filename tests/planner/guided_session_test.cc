@@ -87,9 +87,17 @@ TEST(ApproachStates, InHandHoldsTheObjectSideHasItBesideTheFingers) {
   sim::World world(test::load(blockedSpec()));
   const int blocker = world.scene().objectIndex("blocker");
   const Pose2 o = world.objectPose(blocker);
-  // Push straight along +x, away from every wall.
-  const auto states = approachStates(world, blocker, o.x + 0.15, o.y);
-  ASSERT_GE(states.size(), 2u);
+  // Along +x the in-hand state faces the push; turned 90 deg the arm would
+  // cross a side wall, so only the in-hand one is offered. Along +y it is the
+  // other way round: the side state at yaw 0 pushes with a finger's outer face.
+  auto states = approachStates(world, blocker, o.x + 0.15, o.y);
+  ASSERT_EQ(states.size(), 1u);
+  EXPECT_EQ(states[0].kind, ApproachState::Kind::kInHand);
+  const auto sideways = approachStates(world, blocker, o.x, o.y + 0.2);
+  ASSERT_FALSE(sideways.empty());
+  EXPECT_EQ(sideways[0].kind, ApproachState::Kind::kSide);
+  EXPECT_NEAR(sideways[0].gripper.yaw, 0.0, 1e-9);
+  states.insert(states.end(), sideways.begin(), sideways.end());
   bool saw_in_hand = false, saw_side = false;
   for (const ApproachState& s : states) {
     // The object in the gripper frame of the candidate.

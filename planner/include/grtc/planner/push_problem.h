@@ -22,12 +22,15 @@ struct ApproachParams {
   double rotation_step_rad = 0.1745;  ///< 10 deg, as the original
   int max_rotation_steps = 6;         ///< up to +-60 deg
   double max_gripper_yaw_rad = 1.2;   ///< the arm enters through the open front of the shelf
+  /// A rotation that would make the push miss the target centre by more than
+  /// this (push distance x sin(rotation)) is not worth approaching.
+  double max_miss_m = 0.08;
 };
 
 /// q_a1 and q_a2 for pushing object `object_index` of `world` towards
 /// (target_x, target_y); a candidate that puts the robot against the shelf is
 /// rotated about the object in steps, both ways, until it clears. Empty when
-/// none clears. Uses a scratch copy: `world` is not changed.
+/// none clears. Least rotated first. Uses a scratch copy: `world` is not changed.
 std::vector<ApproachState> approachStates(const sim::World& world, int object_index,
                                           double target_x, double target_y,
                                           const ApproachParams& params = {});

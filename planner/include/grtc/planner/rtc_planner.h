@@ -94,16 +94,20 @@ struct GoalSpec {
   WorldGoalTest reached;
   /// Optional: straight paths worth trying before sampling (see RtcConfig::try_direct).
   std::function<std::vector<BasePath>(const sim::World& start)> direct_paths;
+  /// Stop a straight path as soon as the goal holds (reach, push), or drive it
+  /// to its end and test there (approach: its end is the exact approaching state).
+  bool direct_stops_at_goal = true;
 };
 /// The reach goal: the goal object in the gripper. Its straight paths: line
 /// up in front of the goal (facing it, or facing +x), then drive in.
 GoalSpec reachGoal();
 
 /// Drives `path` from `start` at constant twists within `bounds`, one control
-/// per `control_duration_s`, stopping as soon as `goal` holds. Empty if a rule
-/// breaks or the path ends short of the goal.
+/// per `control_duration_s`, stopping as soon as `goal` holds if
+/// `stop_at_goal`. Empty if a rule breaks or the goal does not hold at the end.
 Plan drivePath(sim::World& world, const sim::Snapshot& start, const BasePath& path,
-               const ControlBounds& bounds, double control_duration_s, const WorldGoalTest& goal);
+               const ControlBounds& bounds, double control_duration_s, const WorldGoalTest& goal,
+               bool stop_at_goal = true);
 
 /// Plans from `start` (a snapshot of a world of `scene`) to `goal`.
 PlanResult planRtc(const std::shared_ptr<const sim::Scene>& scene, const sim::Snapshot& start,

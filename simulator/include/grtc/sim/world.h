@@ -38,7 +38,10 @@ std::string_view violationName(Violation v);
 
 struct ValidityLimits {
   double tip_limit_rad = 0.1;       ///< facts.md: roll or pitch > 0.1 rad
-  double shelf_tolerance_m = 2e-3;  ///< contact penetration allowed against walls
+  /// Contact penetration allowed against walls: objects pressed into a wall by
+  /// others sink 2-3 mm into it (soft contacts) without leaving; walls stop
+  /// them anyway, so this matters at the open front.
+  double shelf_tolerance_m = 5e-3;
 };
 
 struct RolloutResult {
