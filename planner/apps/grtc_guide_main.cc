@@ -5,11 +5,13 @@
 #include <unistd.h>
 
 #include <cstdio>
+#include <fstream>
 #include <nlohmann/json.hpp>
 
 #include "grtc/common/errors.h"
 #include "grtc/planner/action_source_factory.h"
 #include "grtc/planner/guided_session.h"
+#include "grtc/planner/scripted_source.h"
 
 namespace {
 
@@ -24,6 +26,7 @@ struct Options {
   unsigned seed = 1;
   bool json = false;
   std::string plan_out;
+  std::string actions_out;
 };
 
 nlohmann::json toJson(const planner::SessionResult& r, const Options& opt) {
@@ -94,6 +97,19 @@ int run(const Options& opt) {
                            {opt.scene, "guided:" + opt.source, opt.seed, r.total_time_s, scene->model()->opt.timestep},
                            r.executed, executed.states, names);
   }
+  if (!opt.actions_out.empty()) {
+    // The pushes that worked, then the reach: guidance to replay with
+    // --source scripted:FILE or grtc-bench's grtc-scripted approach.
+    std::vector<planner::HighLevelAction> replay;
+    for (const planner::ActionRecord& a : r.actions)
+      if (a.outcome.success) replay.push_back(a.outcome.action);
+    if (r.reached_reach_action) replay.push_back(planner::HighLevelAction::reach());
+    std::ofstream out(opt.actions_out);
+    out << "# recorded by grtc-guide --source " << opt.source << " --seed " << opt.seed << " on " << opt.scene
+        << (r.success ? " (reached)" : " (not reached)") << "\n"
+        << planner::formatActions(replay);
+    if (!out) throw InputError(fmt::format("--actions-out {}: cannot write", opt.actions_out));
+  }
   if (opt.json) {
     fmt::print("{}\n", toJson(r, opt).dump());
   } else {
@@ -126,6 +142,8 @@ int main(int argc, char** argv) {
   app.add_option("--seed", opt.seed, "session seed")->capture_default_str();
   app.add_flag("--json", opt.json, "one JSON object with the outcome on stdout");
   app.add_option("--plan-out", opt.plan_out, "write the executed plan here (docs/plan_format.md)");
+  app.add_option("--actions-out", opt.actions_out,
+                 "write the successful actions and the reach as an action file (replayable guidance)");
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {

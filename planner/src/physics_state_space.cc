@@ -123,6 +123,10 @@ PhysicsStateSpace::PhysicsStateSpace(std::shared_ptr<const sim::Scene> scene,
         lo[0] = std::min(lo[0], bx), hi[0] = std::max(hi[0], bx);
         lo[1] = std::min(lo[1], by), hi[1] = std::max(hi[1], by);
       }
+  for (const Pose2& p : config.must_contain) {
+    lo[0] = std::min(lo[0], p.x), hi[0] = std::max(hi[0], p.x);
+    lo[1] = std::min(lo[1], p.y), hi[1] = std::max(hi[1], p.y);
+  }
   ob::RealVectorBounds rb(2);
   for (int k = 0; k < 2; ++k) rb.setLow(k, lo[k] - m), rb.setHigh(k, hi[k] + m);
   robot->setBounds(rb);

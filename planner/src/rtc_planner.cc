@@ -85,14 +85,18 @@ GoalSpec reachGoal() {
     const Pose2 g = w.gripperPose();
     const double facing = std::clamp(std::atan2(goal.y - g.y, goal.x - g.x), -0.5, 0.5);
     std::vector<BasePath> paths;
-    for (double yaw : {facing, 0.0}) {
+    const double depth = sim::graspDepthTarget(scene);
+    // Out of the shelf first (straight back to just in front of it), for a
+    // robot left deep in the clutter by a push.
+    const Pose2 out_front = basePoseFor(scene, {scene.shelf().x_min - 0.06, g.y, g.yaw});
+    for (double yaw : {facing, 0.0, facing + 0.2, facing - 0.2, 0.4, -0.4}) {
       // Straight to a little past the grasp, or via a pre-grasp 0.12 m short of
       // it: the goal test stops the motion where the object sits in the gripper.
       const double c = std::cos(yaw), s = std::sin(yaw);
-      const double depth = sim::graspDepthTarget(scene);
       auto at = [&](double d) { return basePoseFor(scene, {goal.x - d * c, goal.y - d * s, yaw}); };
       paths.push_back({at(depth - 0.02)});  // the straight line the heuristic swept
       paths.push_back({at(depth + 0.12), at(depth - 0.02)});
+      if (g.x > scene.shelf().x_min) paths.push_back({out_front, at(depth + 0.25), at(depth - 0.02)});
     }
     return paths;
   };
@@ -152,7 +156,13 @@ PlanResult planRtc(const std::shared_ptr<const sim::Scene>& scene, const sim::Sn
     }
   }
 
-  auto space = std::make_shared<PhysicsStateSpace>(scene, config.space);
+  StateSpaceConfig space_config = config.space;
+  {
+    sim::World probe(scene);
+    probe.restore(start);
+    space_config.must_contain.push_back(probe.robotPose());
+  }
+  auto space = std::make_shared<PhysicsStateSpace>(scene, space_config);
   auto controls = std::make_shared<oc::RealVectorControlSpace>(space, 3);
   ob::RealVectorBounds cb(3);
   cb.setLow(0, -config.bounds.linear_mps), cb.setHigh(0, config.bounds.linear_mps);

@@ -13,6 +13,7 @@
 #include <ompl/base/spaces/SE2StateSpace.h>
 
 #include <memory>
+#include <vector>
 
 #include "grtc/sim/world.h"
 
@@ -62,6 +63,9 @@ struct StateSpaceConfig {
   double object_distance_weight = 0.25;  ///< relative to the robot SE(2) weight of 1
   double robot_margin_m = 0.1;           ///< base bounds beyond what reaching the shelf needs
   double max_yaw_rad = 0.6;              ///< gripper yaws the base bounds allow for
+  /// Base poses the bounds must contain (the start: OMPL rejects a start
+  /// state outside them, and a push can leave the base anywhere).
+  std::vector<Pose2> must_contain;
   double projection_cell_m = 0.05;       ///< KPIECE grid cell on the base (x, y, yaw); paper 0.05
 };
 
