@@ -9,6 +9,7 @@
 #include <nlohmann/json.hpp>
 
 #include "grtc/common/errors.h"
+#include "grtc/common/tool_main.h"
 #include "grtc/planner/action_source_factory.h"
 #include "grtc/planner/guided_session.h"
 #include "grtc/planner/scripted_source.h"
@@ -144,21 +145,5 @@ int main(int argc, char** argv) {
   app.add_option("--plan-out", opt.plan_out, "write the executed plan here (docs/plan_format.md)");
   app.add_option("--actions-out", opt.actions_out,
                  "write the successful actions and the reach as an action file (replayable guidance)");
-  try {
-    app.parse(argc, argv);
-  } catch (const CLI::CallForHelp& e) {
-    return app.exit(e);
-  } catch (const CLI::ParseError& e) {
-    fmt::print(stderr, "grtc-guide: {}\n", e.what());
-    return kExitBadInput;
-  }
-  try {
-    return run(opt);
-  } catch (const InputError& e) {
-    fmt::print(stderr, "grtc-guide: {}\n", e.what());
-    return kExitBadInput;
-  } catch (const std::exception& e) {
-    fmt::print(stderr, "grtc-guide: internal error: {}\n", e.what());
-    return kExitInternal;
-  }
+  return runTool("grtc-guide", app, argc, argv, [&] { return run(opt); });
 }

@@ -7,6 +7,7 @@
 #include <nlohmann/json.hpp>
 
 #include "grtc/common/errors.h"
+#include "grtc/common/tool_main.h"
 #include "grtc/planner/rtc_planner.h"
 
 namespace {
@@ -118,21 +119,5 @@ int main(int argc, char** argv) {
   app.add_option("--max-linear", opt.max_linear, "twist bound |vx|, |vy| in m/s")->capture_default_str();
   app.add_option("--max-angular", opt.max_angular, "twist bound |wz| in rad/s")->capture_default_str();
   app.add_option("--goal-bias", opt.goal_bias, "planner goal bias in [0, 1]")->capture_default_str();
-  try {
-    app.parse(argc, argv);
-  } catch (const CLI::CallForHelp& e) {
-    return app.exit(e);
-  } catch (const CLI::ParseError& e) {
-    fmt::print(stderr, "grtc-plan: {}\n", e.what());
-    return kExitBadInput;
-  }
-  try {
-    return run(opt);
-  } catch (const InputError& e) {
-    fmt::print(stderr, "grtc-plan: {}\n", e.what());
-    return kExitBadInput;
-  } catch (const std::exception& e) {
-    fmt::print(stderr, "grtc-plan: internal error: {}\n", e.what());
-    return kExitInternal;
-  }
+  return runTool("grtc-plan", app, argc, argv, [&] { return run(opt); });
 }

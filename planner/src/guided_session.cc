@@ -18,10 +18,7 @@ double secondsSince(Clock::time_point t0) {
 }
 
 void validate(const GuidedConfig& c) {
-  auto positive = [](double v, const char* field) {
-    if (!std::isfinite(v) || v <= 0)
-      throw InputError(fmt::format("{} must be a positive number, got {}", field, v));
-  };
+  auto positive = requirePositive;
   positive(c.overall_time_s, "overall time limit");
   positive(c.pushing_time_s, "push time limit");
   positive(c.target_diameter_m, "target diameter");

@@ -54,10 +54,7 @@ std::optional<PlannerKind> parsePlannerKind(std::string_view name) {
 }
 
 void validate(const RtcConfig& c) {
-  auto positive = [](double v, const char* field) {
-    if (!std::isfinite(v) || v <= 0)
-      throw InputError(fmt::format("{} must be a positive number, got {}", field, v));
-  };
+  auto positive = requirePositive;
   positive(c.time_limit_s, "time limit");
   positive(c.control_duration_s, "control duration");
   positive(c.bounds.linear_mps, "linear twist bound");

@@ -192,3 +192,35 @@ TEST(GuidedSession, ScriptedPushThenReachSucceeds) {
 
 }  // namespace
 }  // namespace grtc::planner
+
+namespace grtc::planner {
+namespace {
+
+// The paper's claim in one test: recorded guidance (scenes/guidance/scene_02.jsonl,
+// the straight-line heuristic's successful push on that scene) solves a bench
+// scene on which KPIECE alone, with the same budget and seed, finds nothing.
+// KPIECE's tree is deterministic: it fails even on a machine twice as fast.
+TEST(GuidedSession, RecordedGuidanceSolvesWhatDirectPlanningCannot) {
+  const std::string dir = GRTC_SOURCE_DIR;
+  auto scene = sim::Scene::loadFile(dir + "/scenes/bench/scene_02.xml");
+  sim::World world(scene);
+  const double budget_s = 30.0;
+
+  RtcConfig direct;
+  direct.time_limit_s = budget_s;
+  direct.seed = 1;
+  const PlanResult alone = planRtc(scene, world.snapshot(), reachGoal(), direct);
+  EXPECT_FALSE(alone.success) << "KPIECE alone solved it in " << alone.planning_time_s << " s";
+
+  ScriptedSource source = ScriptedSource::fromFile(dir + "/scenes/guidance/scene_02.jsonl");
+  GuidedConfig config;
+  config.overall_time_s = budget_s;
+  config.seed = 1;
+  const SessionResult guided = runGuidedSession(scene, world.snapshot(), source, config);
+  ASSERT_TRUE(guided.success) << guided.failure_reason;
+  EXPECT_EQ(guided.successful_actions, 1);
+  EXPECT_LT(guided.total_time_s, budget_s);
+}
+
+}  // namespace
+}  // namespace grtc::planner

@@ -4,6 +4,7 @@
 // scripts can tell "bad input" from "planning found nothing" from "a bug".
 #pragma once
 
+#include <cmath>
 #include <stdexcept>
 #include <string>
 
@@ -23,5 +24,12 @@ class InputError : public std::runtime_error {
  public:
   using std::runtime_error::runtime_error;
 };
+
+/// Throws InputError "<field> must be a positive number, got <value>" unless
+/// `value` is finite and > 0.
+inline void requirePositive(double value, const char* field) {
+  if (!std::isfinite(value) || value <= 0)
+    throw InputError(std::string(field) + " must be a positive number, got " + std::to_string(value));
+}
 
 }  // namespace grtc
