@@ -5,7 +5,7 @@
 #   scripts/demo.sh [--scene FILE] [--seed N] [--time-limit S] [--out DIR]
 set -euo pipefail
 cd "$(dirname "$0")/.."
-SCENE=scenes/bench/scene_08.xml
+SCENE=scenes/bench/scene_03.xml
 SEED=1
 TIME_LIMIT=60
 OUT=demo-output
@@ -33,4 +33,17 @@ if [[ $status -eq 0 ]]; then
   "$BIN"/simulator/grtc-scene render "$SCENE" --plan "$OUT/plan.json" --view shelf --out "$OUT/plan.png"
   echo "== plan: $OUT/plan.json, picture: $OUT/plan.png"
 fi
+
+# Guided-RTC: the straight-line heuristic proposes pushes, then the reach.
+GUIDED_SCENE=scenes/bench/scene_02.xml
+echo "== Guided-RTC with the straight-line heuristic on $GUIDED_SCENE (T_overall 60 s, T_pushing 10 s)"
+guided=0
+"$BIN"/planner/grtc-guide --scene "$GUIDED_SCENE" --source heuristic --seed "$SEED" --time-limit 60 \
+  --push-time-limit 10 --plan-out "$OUT/guided_plan.json" --actions-out "$OUT/guided_actions.jsonl" || guided=$?
+if [[ -s "$OUT/guided_plan.json" ]]; then
+  "$BIN"/simulator/grtc-scene render "$GUIDED_SCENE" --plan "$OUT/guided_plan.json" --view shelf \
+    --out "$OUT/guided_plan.png" >/dev/null
+  echo "== guided plan: $OUT/guided_plan.json, picture: $OUT/guided_plan.png, actions: $OUT/guided_actions.jsonl"
+fi
+((status == 0)) && status=$guided
 exit $status

@@ -90,3 +90,10 @@ grtc_cli_test(bench_run_zero_jobs --stderr "^grtc-bench: --jobs: must be at leas
 grtc_cli_test(bench_run_bad_profile --stderr "^grtc-bench: --profile: unknown profile 'slow'" 2 ${bench_cli} run --profile slow --out ${GRTC_CLI_OUT}/h)
 grtc_cli_test(bench_run_no_out 2 ${bench_cli} run)
 grtc_cli_test(bench_report_missing --stderr "^grtc-bench: .*results.jsonl: no such file" 2 ${bench_cli} report /nonexistent)
+
+# The demo's scene and seed must keep solving within the demo's budget
+# (KPIECE's tree is deterministic: a planner change can move it).
+add_test(NAME demo_scene_solves
+  COMMAND $<TARGET_FILE:grtc-plan> --scene ${GRTC_SOURCE_DIR}/scenes/bench/scene_03.xml --planner kpiece
+          --seed 1 --time-limit 60)
+set_tests_properties(demo_scene_solves PROPERTIES TIMEOUT 120)
