@@ -97,3 +97,19 @@ add_test(NAME demo_scene_solves
   COMMAND $<TARGET_FILE:grtc-plan> --scene ${GRTC_SOURCE_DIR}/scenes/bench/scene_03.xml --planner kpiece
           --seed 1 --time-limit 60)
 set_tests_properties(demo_scene_solves PROPERTIES TIMEOUT 120)
+
+# grtc-guide: bad input exits 2 with one line naming the problem.
+set(guide_cli $<TARGET_FILE:grtc-guide>)
+set(easy ${GRTC_SOURCE_DIR}/scenes/easy.xml)
+grtc_cli_test(guide_unknown_source --stderr "^grtc-guide: unknown action source 'oracle'" 2
+  ${guide_cli} --scene ${easy} --source oracle --time-limit 5)
+grtc_cli_test(guide_missing_action_file --stderr "^grtc-guide: action file /nonexistent/a.jsonl: cannot open" 2
+  ${guide_cli} --scene ${easy} --source scripted:/nonexistent/a.jsonl --time-limit 5)
+grtc_cli_test(guide_malformed_action_file --stderr "^grtc-guide: action file .*actions_missing_xy.jsonl:1: field 'x'" 2
+  ${guide_cli} --scene ${easy} --source scripted:${CMAKE_CURRENT_SOURCE_DIR}/cli/actions_missing_xy.jsonl --time-limit 5)
+grtc_cli_test(guide_bad_time_limit --stderr "^grtc-guide: overall time limit must be a positive number" 2
+  ${guide_cli} --scene ${easy} --source heuristic --time-limit -3)
+grtc_cli_test(guide_missing_scene --stderr "^grtc-guide: scene /nonexistent.xml: cannot open" 2
+  ${guide_cli} --scene /nonexistent.xml --source heuristic)
+grtc_cli_test(guide_reaches_easy 0
+  ${guide_cli} --scene ${easy} --source heuristic --time-limit 60)
