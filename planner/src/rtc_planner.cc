@@ -133,11 +133,14 @@ PlanResult planRtc(const std::shared_ptr<const sim::Scene>& scene, const sim::Sn
     throw InputError(fmt::format("start snapshot has {} values, scene {} needs {}", start.size(),
                                  scene->label(), scene->snapshotSize()));
   seedOmpl(config.seed);
+  // This call's own physics world: straight paths, the planner's propagation
+  // and verification all run in it.
+  auto world_ptr = std::make_shared<sim::World>(scene);
+  sim::World& world = *world_ptr;
+  world.restore(start);
 
   if (config.try_direct && goal.direct_paths) {
     const auto t_direct = std::chrono::steady_clock::now();
-    sim::World world(scene);
-    world.restore(start);
     for (const BasePath& path : goal.direct_paths(world)) {
       Plan plan = drivePath(world, start, path, config.bounds, config.control_duration_s, goal.reached,
                             goal.direct_stops_at_goal);
@@ -154,11 +157,8 @@ PlanResult planRtc(const std::shared_ptr<const sim::Scene>& scene, const sim::Sn
   }
 
   StateSpaceConfig space_config = config.space;
-  {
-    sim::World probe(scene);
-    probe.restore(start);
-    space_config.must_contain.push_back(probe.robotPose());
-  }
+  world.restore(start);
+  space_config.must_contain.push_back(world.robotPose());
   auto space = std::make_shared<PhysicsStateSpace>(scene, space_config);
   auto controls = std::make_shared<oc::RealVectorControlSpace>(space, 3);
   ob::RealVectorBounds cb(3);
@@ -168,8 +168,7 @@ PlanResult planRtc(const std::shared_ptr<const sim::Scene>& scene, const sim::Sn
   controls->setBounds(cb);
 
   auto si = std::make_shared<oc::SpaceInformation>(space, controls);
-  auto world = std::make_shared<sim::World>(scene);
-  auto propagator = std::make_shared<PhysicsPropagator>(si, space, world, goal.reached);
+  auto propagator = std::make_shared<PhysicsPropagator>(si, space, world_ptr, goal.reached);
   if (config.on_propagate) propagator->setObserver(config.on_propagate);
   si->setStatePropagator(propagator);
   si->setStateValidityChecker(std::make_shared<PhysicsValidityChecker>(si));
@@ -179,8 +178,8 @@ PlanResult planRtc(const std::shared_ptr<const sim::Scene>& scene, const sim::Sn
 
   oc::SimpleSetup setup(si);
   ob::ScopedState<> start_state(space);
-  world->restore(start);
-  space->readFromWorld(*world, start_state.get(), sim::Violation::kNone);
+  world.restore(start);
+  space->readFromWorld(world, start_state.get(), sim::Violation::kNone);
   setup.setStartState(start_state);
   setup.setGoal(goal.make(si, start_state.get()));
 
@@ -218,7 +217,7 @@ PlanResult planRtc(const std::shared_ptr<const sim::Scene>& scene, const sim::Sn
   result.exact = status == ob::PlannerStatus::EXACT_SOLUTION;
   result.stats.propagations = propagator->propagations();
   result.stats.valid_propagations = propagator->validPropagations();
-  result.stats.physics_steps = world->stepCount();
+  result.stats.physics_steps = world.stepCount();
   ob::PlannerData data(si);
   setup.getPlannerData(data);
   result.stats.tree_vertices = data.numVertices();
@@ -243,7 +242,7 @@ PlanResult planRtc(const std::shared_ptr<const sim::Scene>& scene, const sim::Sn
     const int steps = PhysicsStateSpace::snapshot(path.getState(i + 1))->steps;
     result.plan.durations_s.push_back(steps > 0 ? steps * dt : path.getControlDuration(i));
   }
-  result.resim = resimulate(*world, start, result.plan, goal.reached);
+  result.resim = resimulate(world, start, result.plan, goal.reached);
   result.verified = result.resim.ok();
   result.success = result.verified;
   if (!result.resim.valid)

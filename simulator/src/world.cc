@@ -111,9 +111,9 @@ Violation World::checkState() {
   // mj_forward also rewrites the solver warm start, which the next step
   // starts from; keep it, so that checking a state never changes what follows.
   const int nv = model()->nv;
-  const std::vector<mjtNum> warmstart(data_->qacc_warmstart, data_->qacc_warmstart + nv);
+  warmstart_scratch_.assign(data_->qacc_warmstart, data_->qacc_warmstart + nv);
   mj_forward(model(), data_);
-  mju_copy(data_->qacc_warmstart, warmstart.data(), nv);
+  mju_copy(data_->qacc_warmstart, warmstart_scratch_.data(), nv);
   if (Violation v = checkContacts(); v != Violation::kNone) return v;
   return checkPositions();
 }

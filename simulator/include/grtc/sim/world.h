@@ -113,6 +113,7 @@ class World {
   mjData* data_ = nullptr;
   ValidityLimits limits_;
   long long step_count_ = 0;
+  std::vector<mjtNum> warmstart_scratch_;  ///< checkState() keeps the warm start here
   int bad_qacc_warnings_ = 0;
 };
 
