@@ -66,7 +66,8 @@ function(grtc_lcm_types target)
     OUTPUT ${headers}
     COMMAND ${CMAKE_COMMAND} -E make_directory "${out_dir}"
     COMMAND ${LCM_GEN} --cpp --cpp-std c++11 --cpp-hpath "${out_dir}" ${ARGN}
-    DEPENDS ${ARGN}
+    COMMAND ${CMAKE_COMMAND} -DLCMGEN_DIR=${out_dir} -P ${CMAKE_CURRENT_FUNCTION_LIST_DIR}/harden_lcm_decoders.cmake
+    DEPENDS ${ARGN} ${CMAKE_CURRENT_FUNCTION_LIST_DIR}/harden_lcm_decoders.cmake
     COMMENT "lcm-gen: generating C++ types"
     VERBATIM)
   add_custom_target(${target}_gen DEPENDS ${headers})

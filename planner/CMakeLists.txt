@@ -10,6 +10,7 @@ add_library(grtc_planner
   src/scripted_source.cc
   src/action_source_factory.cc
   src/push_problem.cc
+  src/subproblem.cc
   src/guided_session.cc
   src/plan.cc
   src/rtc_planner.cc)

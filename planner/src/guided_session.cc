@@ -25,11 +25,6 @@ void validate(const GuidedConfig& c) {
   if (c.max_actions < 1) throw InputError(fmt::format("max actions must be at least 1, got {}", c.max_actions));
 }
 
-/// A distinct, reproducible seed per planning call of a session.
-unsigned callSeed(unsigned session_seed, int action_index, int phase) {
-  return session_seed * 7919u + static_cast<unsigned>(action_index) * 31u + static_cast<unsigned>(phase);
-}
-
 void append(Plan& to, const Plan& from) {
   to.controls.insert(to.controls.end(), from.controls.begin(), from.controls.end());
   to.durations_s.insert(to.durations_s.end(), from.durations_s.begin(), from.durations_s.end());
@@ -38,8 +33,10 @@ void append(Plan& to, const Plan& from) {
 class Session {
  public:
   Session(const std::shared_ptr<const sim::Scene>& scene, const sim::Snapshot& start, ActionSource& source,
-          const GuidedConfig& config, const SessionProgressFn& progress)
-      : scene_(scene), world_(scene), source_(source), config_(config), progress_(progress) {
+          const GuidedConfig& config, const SessionProgressFn& progress, const SessionBackends& backends)
+      : scene_(scene), world_(scene), source_(source), config_(config), progress_(progress),
+        local_solver_(scene), solver_(backends.solver ? *backends.solver : local_solver_),
+        executor_(backends.executor ? *backends.executor : predicted_), should_stop_(backends.should_stop) {
     world_.restore(start);
     result_.final_state = start;
   }
@@ -47,6 +44,7 @@ class Session {
   SessionResult run() {
     std::vector<ActionOutcome> history;
     for (int index = 0;; ++index) {
+      if (stopped()) return finish("cancelled");
       if (remaining() <= 0) return finish("out_of_time");
       if (result_.proposed_actions >= config_.max_actions) return finish("max_actions");
       report("guidance", index, "", 0, 0);
@@ -55,7 +53,7 @@ class Session {
       const std::optional<HighLevelAction> action = source_.next(world_, history);
       const double guidance_s = secondsSince(t_guidance);
       result_.guidance_time_s += guidance_s;
-      if (!action) return finish("source_exhausted");
+      if (!action) return finish(stopped() ? "cancelled" : "source_exhausted");
       if (action->isReach()) {
         result_.reached_reach_action = true;
         if (config_.stop_before_reach) return finish("");
@@ -76,6 +74,7 @@ class Session {
 
  private:
   double elapsed() const { return secondsSince(t0_); }
+  bool stopped() const { return should_stop_ && should_stop_(); }
   double remaining() const { return config_.overall_time_s - elapsed(); }
 
   void report(const std::string& phase, int index, const std::string& action, double phase_elapsed,
@@ -84,16 +83,34 @@ class Session {
       progress_({phase, index, action, phase_elapsed, phase_budget, elapsed(), config_.overall_time_s});
   }
 
+  Subproblem subproblem(SubproblemKind kind, int index, const HighLevelAction& action, const sim::Snapshot& start,
+                        double time_limit_s) {
+    Subproblem sub;
+    sub.kind = kind;
+    sub.action_index = index;
+    sub.action = action;
+    sub.target_radius_m = 0.5 * config_.target_diameter_m;
+    sub.start = start;
+    const bool reach = kind == SubproblemKind::kReach;
+    const double bias = reach ? config_.reach_goal_bias
+                              : kind == SubproblemKind::kApproach ? config_.approach_goal_bias : config_.push_goal_bias;
+    sub.config = plannerConfig(std::string(subproblemName(kind)), index, time_limit_s,
+                               reach ? config_.reach_bounds : config_.push_bounds, bias,
+                               reach ? "reach the goal" : describe(action));
+    sub.config.seed = subproblemSeed(config_.seed, index, kind);
+    return sub;
+  }
+
   RtcConfig plannerConfig(const std::string& phase, int index, double time_limit_s, const ControlBounds& bounds,
                           double goal_bias, const std::string& action) {
     RtcConfig c;
     c.planner = config_.planner;
     c.time_limit_s = time_limit_s;
-    c.seed = callSeed(config_.seed, index, phase == "approach" ? 1 : phase == "push" ? 2 : 3);
     c.control_duration_s = config_.control_duration_s;
     c.bounds = bounds;
     c.goal_bias = goal_bias;
     c.try_direct = config_.try_direct;
+    c.should_stop = should_stop_;
     if (progress_)
       c.on_progress = [this, phase, index, action, time_limit_s](const PlanningProgress& p) {
         report(phase, index, action, p.elapsed_s, time_limit_s);
@@ -103,7 +120,6 @@ class Session {
 
   ActionOutcome pushAction(const HighLevelAction& action, int index, ActionRecord& record) {
     ActionOutcome out{action, false, "", ""};
-    const std::string text = describe(action);
     try {
       validateAction(*scene_, action);
     } catch (const InputError& e) {
@@ -124,9 +140,7 @@ class Session {
       return out;
     }
     const sim::Snapshot start = result_.final_state;
-    const PlanResult approach = planRtc(
-        scene_, start, approachGoal(candidates),
-        plannerConfig("approach", index, budget, config_.push_bounds, config_.approach_goal_bias, text));
+    const PlanResult approach = solver_.solve(subproblem(SubproblemKind::kApproach, index, action, start, budget));
     record.approach_s = approach.planning_time_s;
     result_.action_planning_time_s += approach.planning_time_s;
     if (!approach.success) {
@@ -142,9 +156,8 @@ class Session {
     }
     const double radius = 0.5 * config_.target_diameter_m;
     const GoalSpec goal = pushGoal(object, action.x, action.y, radius);
-    const PlanResult push = planRtc(
-        scene_, approach.resim.final_state, goal,
-        plannerConfig("push", index, push_budget, config_.push_bounds, config_.push_goal_bias, text));
+    const PlanResult push =
+        solver_.solve(subproblem(SubproblemKind::kPush, index, action, approach.resim.final_state, push_budget));
     record.push_s = push.planning_time_s;
     result_.action_planning_time_s += push.planning_time_s;
     if (!push.success) {
@@ -161,8 +174,11 @@ class Session {
                                   : fmt::format("execute:{}", sim::violationName(executed.violation));
       return out;
     }
-    append(result_.executed, both);
-    result_.final_state = executed.final_state;
+    if (!execute(start, both, executed.final_state, fmt::format("action {}: approach+push", index))) {
+      out.failed_phase = "push";
+      out.reason = "execute:" + last_execution_failure_;
+      return out;
+    }
     retreat();
     out.success = true;
     return out;
@@ -176,20 +192,33 @@ class Session {
     const Plan back{{{-speed * std::cos(yaw), -speed * std::sin(yaw), 0.0}}, {config_.retreat_m / speed}};
     const Resimulation r = resimulate(world_, result_.final_state, back, [](const sim::World&) { return true; });
     if (!r.valid) return;
-    append(result_.executed, back);
-    result_.final_state = r.final_state;
+    execute(result_.final_state, back, r.final_state, "retreat");
+  }
+
+  // Carries out a verified plan; the session goes on from the state the
+  // executor reports (the prediction itself in-process).
+  bool execute(const sim::Snapshot& start, const Plan& plan, const sim::Snapshot& predicted,
+               const std::string& label) {
+    report("executing", result_.proposed_actions, label, 0, 0);
+    ExecutionOutcome done = executor_.execute(start, plan, predicted, label);
+    if (!done.state.empty()) result_.final_state = std::move(done.state);
+    if (!done.ok) {
+      last_execution_failure_ = done.reason;
+      return false;
+    }
+    append(result_.executed, plan);
+    return true;
   }
 
   SessionResult reach(int index) {
     const double budget = remaining();
     if (budget <= 0) return finish("out_of_time");
-    const PlanResult r = planRtc(scene_, result_.final_state, reachGoal(),
-                                 plannerConfig("reach", index, budget, config_.reach_bounds,
-                                               config_.reach_goal_bias, "reach the goal"));
+    const PlanResult r = solver_.solve(
+        subproblem(SubproblemKind::kReach, index, HighLevelAction::reach(), result_.final_state, budget));
     result_.reach_time_s = r.planning_time_s;
     if (!r.success) return finish("reach:" + r.failure_reason);
-    append(result_.executed, r.plan);
-    result_.final_state = r.resim.final_state;
+    if (!execute(result_.final_state, r.plan, r.resim.final_state, "reach"))
+      return finish("reach:execute:" + last_execution_failure_);
     result_.success = true;
     return finish("");
   }
@@ -205,20 +234,31 @@ class Session {
   ActionSource& source_;
   const GuidedConfig& config_;
   const SessionProgressFn& progress_;
+  LocalSolver local_solver_;
+  PredictedExecution predicted_;
+  SubproblemSolver& solver_;
+  PlanExecutor& executor_;
+  std::function<bool()> should_stop_;
+  std::string last_execution_failure_;
   const Clock::time_point t0_ = Clock::now();
   SessionResult result_;
 };
 
 }  // namespace
 
+unsigned subproblemSeed(unsigned session_seed, int action_index, SubproblemKind kind) {
+  const unsigned phase = kind == SubproblemKind::kApproach ? 1u : kind == SubproblemKind::kPush ? 2u : 3u;
+  return session_seed * 7919u + static_cast<unsigned>(action_index) * 31u + phase;
+}
+
 SessionResult runGuidedSession(const std::shared_ptr<const sim::Scene>& scene, const sim::Snapshot& start,
                                ActionSource& source, const GuidedConfig& config,
-                               const SessionProgressFn& progress) {
+                               const SessionProgressFn& progress, const SessionBackends& backends) {
   validate(config);
   if (static_cast<int>(start.size()) != scene->snapshotSize())
     throw InputError(fmt::format("start snapshot has {} values, scene {} needs {}", start.size(),
                                  scene->label(), scene->snapshotSize()));
-  return Session(scene, start, source, config, progress).run();
+  return Session(scene, start, source, config, progress, backends).run();
 }
 
 }  // namespace grtc::planner

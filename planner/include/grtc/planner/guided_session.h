@@ -19,6 +19,7 @@
 #include "grtc/planner/actions.h"
 #include "grtc/planner/plan.h"
 #include "grtc/planner/rtc_planner.h"
+#include "grtc/planner/subproblem.h"
 
 namespace grtc::planner {
 
@@ -78,9 +79,22 @@ struct SessionResult {
 
 using SessionProgressFn = std::function<void(const SessionProgress&)>;
 
+/// Where a session plans and executes. The defaults (null) plan in this
+/// process and take the verified re-simulation as the executed state; the
+/// coordinator plugs in worker processes and the state server.
+struct SessionBackends {
+  SubproblemSolver* solver = nullptr;
+  PlanExecutor* executor = nullptr;
+  std::function<bool()> should_stop;  ///< optional: cancels planning and ends the session
+};
+
+/// The seed of one planning call: distinct per action and phase, reproducible.
+unsigned subproblemSeed(unsigned session_seed, int action_index, SubproblemKind kind);
+
 /// Throws InputError for a bad configuration; "no plan" is a result.
 SessionResult runGuidedSession(const std::shared_ptr<const sim::Scene>& scene,
                                const sim::Snapshot& start, ActionSource& source,
-                               const GuidedConfig& config, const SessionProgressFn& progress = {});
+                               const GuidedConfig& config, const SessionProgressFn& progress = {},
+                               const SessionBackends& backends = {});
 
 }  // namespace grtc::planner

@@ -1,0 +1,18 @@
+# Run as: cmake -DLCMGEN_DIR=<dir> -P harden_lcm_decoders.cmake
+#
+# LCM 1.3.1's generated C++ decoders resize a vector to a length field read
+# from the datagram before checking that many bytes exist: one malformed
+# datagram can demand gigabytes (toolchain.md). Every element takes at least
+# one byte, so a length larger than the bytes left is malformed: insert that
+# check before every resize. lcmtypes/README.md documents this.
+file(GLOB_RECURSE headers "${LCMGEN_DIR}/*.hpp")
+foreach(header IN LISTS headers)
+  file(READ "${header}" text)
+  string(REGEX REPLACE
+    "([ \t]*)(this->[A-Za-z0-9_]+(\\[a[0-9]+\\])*\\.resize\\((this->[A-Za-z0-9_]+)\\);)"
+    "\\1if (\\4 < 0 || \\4 > maxlen - pos) return -1;  // grtc: bounded length\n\\1\\2"
+    hardened "${text}")
+  if(NOT hardened STREQUAL text)
+    file(WRITE "${header}" "${hardened}")
+  endif()
+endforeach()

@@ -1,0 +1,56 @@
+// Between the planning core's types and the messages that carry them. Every
+// "from message" function checks what needs the scene (snapshot size, object
+// names) and throws InputError naming the field.
+#pragma once
+
+#include <memory>
+#include <string>
+
+#include "grtc/planner/plan.h"
+#include "grtc/planner/subproblem.h"
+#include "grtc/sim/world.h"
+#include "grtc_msgs/exec_request_t.hpp"
+#include "grtc_msgs/plan_request_t.hpp"
+#include "grtc_msgs/plan_result_t.hpp"
+#include "grtc_msgs/world_state_t.hpp"
+
+namespace grtc::msg {
+
+/// 16 hex digits: FNV-1a 64 of the MJCF text (stable across machines).
+std::string sceneIdOf(const std::string& mjcf);
+
+/// Plans travel as controls[n][3] + durations_s[n] (plan_result_t, exec_request_t).
+template <class M>
+void putPlan(const planner::Plan& plan, M& msg) {
+  msg.num_controls = static_cast<int32_t>(plan.controls.size());
+  msg.controls.clear();
+  for (const auto& c : plan.controls) msg.controls.push_back({c.vx, c.vy, c.wz});
+  msg.durations_s = plan.durations_s;
+}
+template <class M>
+planner::Plan takePlan(const M& msg) {
+  planner::Plan plan;
+  for (const auto& c : msg.controls) plan.controls.push_back({c[0], c[1], c[2]});
+  plan.durations_s = msg.durations_s;
+  return plan;
+}
+
+/// The request for `sub` (its config's callbacks are not carried).
+grtc_msgs::plan_request_t requestFor(const planner::Subproblem& sub, const std::string& session_id,
+                                     const std::string& request_id, const std::string& worker_id,
+                                     const std::string& scene_id, int64_t start_state_id);
+/// The subproblem a request describes; throws InputError if it does not fit `scene`.
+planner::Subproblem subproblemOf(const grtc_msgs::plan_request_t& req, const sim::Scene& scene);
+
+grtc_msgs::plan_result_t resultMessageFor(const planner::PlanResult& r, const grtc_msgs::plan_request_t& req,
+                                          const std::string& worker_id);
+/// Plan, flags, reason, time, stats; resim is left empty (the receiver re-simulates).
+planner::PlanResult resultOf(const grtc_msgs::plan_result_t& m);
+
+/// The state of `world` as the state server publishes it.
+grtc_msgs::world_state_t worldStateOf(const sim::World& world, const std::string& scene_id, int64_t state_id,
+                                      const std::string& source);
+/// The snapshot of a world-state message; throws InputError if it does not fit `scene`.
+sim::Snapshot snapshotOf(const grtc_msgs::world_state_t& m, const sim::Scene& scene);
+
+}  // namespace grtc::msg

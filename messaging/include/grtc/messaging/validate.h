@@ -1,0 +1,50 @@
+// Field checks for every message type, applied by Bus before any handler sees
+// a message: finite numbers, enums in range, counts within limits, lengths of
+// strings bounded. Checks that need a scene (known object names, snapshot
+// size) are the receiver's. Each returns "" when valid, else what is wrong.
+#pragma once
+
+#include <string>
+
+#include "grtc_msgs/action_t.hpp"
+#include "grtc_msgs/exec_request_t.hpp"
+#include "grtc_msgs/exec_status_t.hpp"
+#include "grtc_msgs/header_t.hpp"
+#include "grtc_msgs/plan_cancel_t.hpp"
+#include "grtc_msgs/plan_progress_t.hpp"
+#include "grtc_msgs/plan_request_t.hpp"
+#include "grtc_msgs/plan_result_t.hpp"
+#include "grtc_msgs/scene_t.hpp"
+#include "grtc_msgs/session_status_t.hpp"
+#include "grtc_msgs/worker_heartbeat_t.hpp"
+#include "grtc_msgs/world_state_t.hpp"
+
+namespace grtc::msg {
+
+/// Limits on what any message may carry.
+struct MessageLimits {
+  static constexpr int kMaxSnapshot = 20000;   ///< doubles in a physics snapshot
+  static constexpr int kMaxControls = 20000;   ///< controls in one plan
+  static constexpr int kMaxObjects = 200;
+  static constexpr int kMaxActive = 64;        ///< requests in flight listed in a status
+  static constexpr size_t kMaxId = 200;        ///< ids, names, reasons (bytes)
+  static constexpr size_t kMaxText = 2000;     ///< free text (action descriptions, paths)
+  static constexpr size_t kMaxMjcf = 60000;
+  static constexpr double kMaxSeconds = 1e6;   ///< budgets and durations
+  static constexpr double kMaxMagnitude = 1e3; ///< poses (m), twists (m/s)
+};
+
+std::string problemIn(const grtc_msgs::header_t& m);
+std::string problemIn(const grtc_msgs::scene_t& m);
+std::string problemIn(const grtc_msgs::world_state_t& m);
+std::string problemIn(const grtc_msgs::action_t& m);
+std::string problemIn(const grtc_msgs::plan_request_t& m);
+std::string problemIn(const grtc_msgs::plan_progress_t& m);
+std::string problemIn(const grtc_msgs::plan_result_t& m);
+std::string problemIn(const grtc_msgs::plan_cancel_t& m);
+std::string problemIn(const grtc_msgs::worker_heartbeat_t& m);
+std::string problemIn(const grtc_msgs::exec_request_t& m);
+std::string problemIn(const grtc_msgs::exec_status_t& m);
+std::string problemIn(const grtc_msgs::session_status_t& m);
+
+}  // namespace grtc::msg

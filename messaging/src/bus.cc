@@ -1,0 +1,119 @@
+#include "grtc/messaging/bus.h"
+
+#include <fmt/format.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cstdlib>
+
+#include "grtc/common/errors.h"
+
+namespace grtc::msg {
+
+std::string defaultUrl() {
+  const char* env = std::getenv("LCM_DEFAULT_URL");
+  return env && *env ? std::string(env) : std::string(kProjectUrl);
+}
+
+std::string hostName() {
+  char buf[256] = {};
+  if (gethostname(buf, sizeof buf - 1) != 0 || !buf[0]) return "host";
+  return buf;
+}
+
+std::string instanceId(std::string_view role) { return fmt::format("{}-{}-{}", role, hostName(), getpid()); }
+
+int64_t nowUtime() {
+  return std::chrono::duration_cast<std::chrono::microseconds>(std::chrono::system_clock::now().time_since_epoch())
+      .count();
+}
+
+std::shared_ptr<lcm::LCM> connect(const std::string& url) {
+  auto lcm = std::make_shared<lcm::LCM>(url);
+  if (!lcm->good())
+    throw InputError(fmt::format(
+        "LCM url '{}': cannot open the bus (no multicast route? see docs/distributed.md, 'Networks')", url));
+  return lcm;
+}
+
+Bus::Bus(std::shared_ptr<lcm::LCM> lcm, std::string sender_id) : lcm_(std::move(lcm)), sender_id_(std::move(sender_id)) {}
+
+Bus::~Bus() {
+  for (auto& s : subs_)
+    if (s->lcm_sub) lcm_->unsubscribe(s->lcm_sub);
+}
+
+bool Bus::publishRaw(const std::string& channel, const void* data, size_t size) {
+  if (lcm_->publish(channel, data, static_cast<unsigned>(size)) != 0) {
+    spdlog::warn("{}: LCM refused to publish {} bytes on {}", sender_id_, size, channel);
+    return false;
+  }
+  return true;
+}
+
+bool Bus::handle(int timeout_ms) { return lcm_->handleTimeout(timeout_ms) >= 0; }
+
+void Bus::drop(const std::string& channel, Drop kind, const std::string& why) {
+  long long n = 0;
+  {
+    std::lock_guard<std::mutex> lock(counts_mutex_);
+    ChannelCounts& c = counts_[channel];
+    switch (kind) {
+      case Drop::kMalformed: n = ++c.malformed; break;
+      case Drop::kInvalid: n = ++c.invalid; break;
+      case Drop::kDuplicate: n = ++c.duplicate; return;  // routine on a lossy bus: counted, not logged
+      case Drop::kRejected: n = ++c.rejected; break;
+    }
+  }
+  // The first few of each kind, then every 100th: a flood stays readable.
+  if (n <= 5 || n % 100 == 0) {
+    const char* what = kind == Drop::kMalformed ? "malformed" : kind == Drop::kInvalid ? "invalid" : "rejected";
+    spdlog::warn("{}: dropped {} message #{} on {}: {}", sender_id_, what, n, channel, why);
+  }
+}
+
+bool Bus::isFresh(const std::string& channel, const grtc_msgs::header_t& h) {
+  std::lock_guard<std::mutex> lock(counts_mutex_);
+  if (last_seq_.size() > 4096) last_seq_.clear();  // bounded: forged sender ids cannot grow it
+  int64_t& last = last_seq_[channel + '\n' + h.sender_id];
+  if (h.seq <= last) return false;
+  last = h.seq;
+  return true;
+}
+
+void Bus::accepted(const std::string& channel, size_t bytes) {
+  std::lock_guard<std::mutex> lock(counts_mutex_);
+  ChannelCounts& c = counts_[channel];
+  ++c.accepted;
+  c.bytes += static_cast<long long>(bytes);
+}
+
+std::map<std::string, ChannelCounts> Bus::counts() const {
+  std::lock_guard<std::mutex> lock(counts_mutex_);
+  return counts_;
+}
+
+long long Bus::badMessages() const {
+  long long n = 0;
+  for (const auto& [channel, c] : counts()) n += c.bad();
+  return n;
+}
+
+std::string Bus::countsSummary() const {
+  std::string out;
+  for (const auto& [channel, c] : counts()) {
+    std::string line;
+    auto add = [&](long long v, const char* what) {
+      if (v) line += fmt::format("{}{} {}", line.empty() ? "" : ", ", v, what);
+    };
+    add(c.accepted, "accepted");
+    add(c.malformed, "malformed");
+    add(c.invalid, "invalid");
+    add(c.duplicate, "duplicate");
+    add(c.rejected, "rejected");
+    if (!line.empty()) out += fmt::format("{}{}: {}", out.empty() ? "" : "; ", channel, line);
+  }
+  return out.empty() ? "nothing received" : out;
+}
+
+}  // namespace grtc::msg

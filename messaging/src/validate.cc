@@ -1,0 +1,207 @@
+#include "grtc/messaging/validate.h"
+
+#include <fmt/format.h>
+
+#include <cmath>
+#include <vector>
+
+namespace grtc::msg {
+namespace {
+
+using L = MessageLimits;
+
+// Collects the first problem; later checks are skipped once one is found.
+class Check {
+ public:
+  Check& text(const std::string& s, const char* field, size_t max = L::kMaxId) {
+    if (ok() && s.size() > max) why_ = fmt::format("{}: {} bytes, at most {}", field, s.size(), max);
+    return *this;
+  }
+  Check& nonEmpty(const std::string& s, const char* field) {
+    if (ok() && s.empty()) why_ = fmt::format("{}: empty", field);
+    return text(s, field);
+  }
+  Check& finite(double v, const char* field, double max = L::kMaxMagnitude) {
+    if (ok() && !(std::isfinite(v) && std::fabs(v) <= max)) why_ = fmt::format("{}: {} is not a finite number within +-{}", field, v, max);
+    return *this;
+  }
+  Check& nonNegative(double v, const char* field, double max = L::kMaxSeconds) {
+    finite(v, field, max);
+    if (ok() && v < 0) why_ = fmt::format("{}: {} is negative", field, v);
+    return *this;
+  }
+  Check& count(long long n, long long max, const char* field) {
+    if (ok() && (n < 0 || n > max)) why_ = fmt::format("{}: {} not in 0..{}", field, n, max);
+    return *this;
+  }
+  Check& finiteAll(const std::vector<double>& v, const char* field, double max) {
+    for (double x : v)
+      if (ok() && !(std::isfinite(x) && std::fabs(x) <= max)) why_ = fmt::format("{}: {} is not a finite number within +-{}", field, x, max);
+    return *this;
+  }
+  template <class Rows>
+  Check& finiteRows(const Rows& rows, const char* field, double max) {
+    for (const auto& row : rows)
+      for (double x : row)
+        if (ok() && !(std::isfinite(x) && std::fabs(x) <= max)) why_ = fmt::format("{}: {} is not a finite number within +-{}", field, x, max);
+    return *this;
+  }
+  Check& oneOf(int v, std::initializer_list<int> allowed, const char* field) {
+    bool found = false;
+    for (int a : allowed) found = found || a == v;
+    if (ok() && !found) why_ = fmt::format("{}: unknown value {}", field, v);
+    return *this;
+  }
+  Check& header(const grtc_msgs::header_t& h) {
+    if (ok()) why_ = problemIn(h);
+    return *this;
+  }
+  bool ok() const { return why_.empty(); }
+  std::string why() const { return why_; }
+
+ private:
+  std::string why_;
+};
+
+// Snapshots hold MuJoCo state (warm starts can be large accelerations).
+constexpr double kSnapshotMax = 1e12;
+
+}  // namespace
+
+std::string problemIn(const grtc_msgs::header_t& m) {
+  Check c;
+  c.nonEmpty(m.sender_id, "header.sender_id");
+  if (c.ok() && m.seq < 1) return fmt::format("header.seq: {} is not positive", m.seq);
+  if (c.ok() && m.utime <= 0) return fmt::format("header.utime: {} is not positive", m.utime);
+  return c.why();
+}
+
+std::string problemIn(const grtc_msgs::scene_t& m) {
+  Check c;
+  c.header(m.header).nonEmpty(m.scene_id, "scene_id").text(m.name, "name", L::kMaxText);
+  c.nonEmpty(m.mjcf, "mjcf").text(m.mjcf, "mjcf", L::kMaxMjcf);
+  return c.why();
+}
+
+std::string problemIn(const grtc_msgs::world_state_t& m) {
+  Check c;
+  c.header(m.header).nonEmpty(m.scene_id, "scene_id").count(m.state_id, 1LL << 50, "state_id");
+  c.nonNegative(m.sim_time_s, "sim_time_s").text(m.source, "source");
+  c.count(m.snapshot_size, L::kMaxSnapshot, "snapshot_size").finiteAll(m.snapshot, "snapshot", kSnapshotMax);
+  for (double v : m.robot_pose) c.finite(v, "robot_pose");
+  for (double v : m.gripper_pose) c.finite(v, "gripper_pose");
+  c.count(m.num_objects, L::kMaxObjects, "num_objects").finiteRows(m.object_poses, "object_poses", L::kMaxMagnitude);
+  for (const auto& n : m.object_names) c.nonEmpty(n, "object_names");
+  c.text(m.goal_object, "goal_object").text(m.violation, "violation");
+  return c.why();
+}
+
+std::string problemIn(const grtc_msgs::action_t& m) {
+  Check c;
+  c.header(m.header).text(m.session_id, "session_id").count(m.action_id, 1LL << 50, "action_id");
+  c.oneOf(m.kind, {grtc_msgs::action_t::KIND_PUSH, grtc_msgs::action_t::KIND_REACH}, "kind");
+  if (m.kind == grtc_msgs::action_t::KIND_PUSH) c.nonEmpty(m.object, "object");
+  c.text(m.object, "object").finite(m.target_x, "target_x").finite(m.target_y, "target_y");
+  c.nonNegative(m.guidance_s, "guidance_s");
+  return c.why();
+}
+
+std::string problemIn(const grtc_msgs::plan_request_t& m) {
+  using R = grtc_msgs::plan_request_t;
+  Check c;
+  c.header(m.header).nonEmpty(m.session_id, "session_id").nonEmpty(m.request_id, "request_id");
+  c.nonEmpty(m.worker_id, "worker_id");
+  c.oneOf(m.kind, {R::KIND_APPROACH, R::KIND_PUSH, R::KIND_REACH}, "kind");
+  c.count(m.action_index, 100000, "action_index").text(m.object, "object");
+  if (m.kind != R::KIND_REACH) c.nonEmpty(m.object, "object");
+  c.finite(m.target_x, "target_x").finite(m.target_y, "target_y").nonNegative(m.target_radius, "target_radius", 10);
+  c.nonEmpty(m.scene_id, "scene_id").count(m.start_state_id, 1LL << 50, "start_state_id");
+  c.count(m.start_size, L::kMaxSnapshot, "start_size").finiteAll(m.start, "start", kSnapshotMax);
+  if (c.ok() && m.start_size == 0) return "start_size: 0, a start state is required";
+  c.oneOf(m.planner, {R::PLANNER_RRT, R::PLANNER_KPIECE}, "planner");
+  c.count(m.seed, 0xffffffffLL, "seed");
+  c.nonNegative(m.time_limit_s, "time_limit_s").nonNegative(m.control_duration_s, "control_duration_s", 100);
+  c.nonNegative(m.max_linear_mps, "max_linear_mps", 10).nonNegative(m.max_angular_rps, "max_angular_rps", 10);
+  c.nonNegative(m.goal_bias, "goal_bias", 1);
+  if (c.ok() && (m.time_limit_s <= 0 || m.control_duration_s <= 0 || m.max_linear_mps <= 0 || m.max_angular_rps <= 0))
+    return "time_limit_s, control_duration_s and the twist bounds must be positive";
+  return c.why();
+}
+
+std::string problemIn(const grtc_msgs::plan_progress_t& m) {
+  Check c;
+  c.header(m.header).nonEmpty(m.request_id, "request_id").nonEmpty(m.worker_id, "worker_id").text(m.session_id, "session_id");
+  c.nonNegative(m.elapsed_s, "elapsed_s").nonNegative(m.budget_s, "budget_s");
+  c.count(m.propagations, 1LL << 50, "propagations").count(m.tree_motions, 1LL << 50, "tree_motions");
+  return c.why();
+}
+
+std::string problemIn(const grtc_msgs::plan_result_t& m) {
+  Check c;
+  c.header(m.header).nonEmpty(m.request_id, "request_id").nonEmpty(m.worker_id, "worker_id").text(m.session_id, "session_id");
+  c.text(m.failure_reason, "failure_reason", L::kMaxText).nonNegative(m.planning_time_s, "planning_time_s");
+  c.count(m.seed, 0xffffffffLL, "seed").count(m.propagations, 1LL << 50, "propagations");
+  c.count(m.valid_propagations, 1LL << 50, "valid_propagations").count(m.physics_steps, 1LL << 55, "physics_steps");
+  c.count(m.tree_vertices, 1LL << 31, "tree_vertices").finite(m.closest_goal_distance, "closest_goal_distance", 1e6);
+  c.count(m.num_controls, L::kMaxControls, "num_controls").finiteRows(m.controls, "controls", 10);
+  c.finiteAll(m.durations_s, "durations_s", 1000);
+  for (double d : m.durations_s)
+    if (c.ok() && d <= 0) return fmt::format("durations_s: {} is not positive", d);
+  c.count(m.final_size, L::kMaxSnapshot, "final_size").finiteAll(m.final_state, "final_state", kSnapshotMax);
+  if (c.ok() && m.success && (m.num_controls == 0 || m.final_size == 0))
+    return "success without a plan or a final state";
+  return c.why();
+}
+
+std::string problemIn(const grtc_msgs::plan_cancel_t& m) {
+  Check c;
+  c.header(m.header).nonEmpty(m.request_id, "request_id").text(m.worker_id, "worker_id");
+  c.text(m.session_id, "session_id").text(m.reason, "reason", L::kMaxText);
+  return c.why();
+}
+
+std::string problemIn(const grtc_msgs::worker_heartbeat_t& m) {
+  Check c;
+  c.header(m.header).nonEmpty(m.worker_id, "worker_id").text(m.host, "host").text(m.request_id, "request_id");
+  c.text(m.session_id, "session_id").count(m.pid, 1LL << 31, "pid");
+  c.count(m.requests_done, 1LL << 50, "requests_done").count(m.bad_messages, 1LL << 50, "bad_messages");
+  if (c.ok() && m.busy && m.request_id.empty()) return "busy without a request_id";
+  return c.why();
+}
+
+std::string problemIn(const grtc_msgs::exec_request_t& m) {
+  Check c;
+  c.header(m.header).nonEmpty(m.session_id, "session_id").nonEmpty(m.exec_id, "exec_id");
+  c.text(m.label, "label", L::kMaxText).count(m.start_state_id, 1LL << 50, "start_state_id");
+  c.count(m.num_controls, L::kMaxControls, "num_controls").finiteRows(m.controls, "controls", 10);
+  c.finiteAll(m.durations_s, "durations_s", 1000);
+  for (double d : m.durations_s)
+    if (c.ok() && d <= 0) return fmt::format("durations_s: {} is not positive", d);
+  return c.why();
+}
+
+std::string problemIn(const grtc_msgs::exec_status_t& m) {
+  using S = grtc_msgs::exec_status_t;
+  Check c;
+  c.header(m.header).nonEmpty(m.exec_id, "exec_id").text(m.session_id, "session_id");
+  c.oneOf(m.state, {S::STATE_RUNNING, S::STATE_DONE, S::STATE_REFUSED, S::STATE_FAILED}, "state");
+  c.text(m.reason, "reason", L::kMaxText).count(m.controls_total, L::kMaxControls, "controls_total");
+  c.count(m.controls_done, m.controls_total, "controls_done").count(m.result_state_id, 1LL << 50, "result_state_id");
+  return c.why();
+}
+
+std::string problemIn(const grtc_msgs::session_status_t& m) {
+  Check c;
+  c.header(m.header).nonEmpty(m.session_id, "session_id").text(m.scene_id, "scene_id").nonEmpty(m.state, "state");
+  c.text(m.source, "source", L::kMaxText).count(m.action_index, 100000, "action_index").text(m.action, "action", L::kMaxText);
+  c.nonNegative(m.phase_elapsed_s, "phase_elapsed_s").nonNegative(m.phase_budget_s, "phase_budget_s");
+  c.nonNegative(m.session_elapsed_s, "session_elapsed_s").nonNegative(m.session_budget_s, "session_budget_s");
+  c.count(m.proposed_actions, 100000, "proposed_actions").count(m.successful_actions, m.proposed_actions, "successful_actions");
+  c.nonNegative(m.guidance_time_s, "guidance_time_s").text(m.failure_reason, "failure_reason", L::kMaxText);
+  c.text(m.log_path, "log_path", L::kMaxText).count(m.num_active, L::kMaxActive, "num_active");
+  for (const auto& s : m.active_requests) c.text(s, "active_requests");
+  for (const auto& s : m.active_workers) c.text(s, "active_workers");
+  return c.why();
+}
+
+}  // namespace grtc::msg
