@@ -9,3 +9,8 @@ add_library(grtc_messaging
 target_include_directories(grtc_messaging PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(grtc_messaging PUBLIC grtc_lcmtypes grtc_planner fmt::fmt spdlog::spdlog)
 grtc_warnings(grtc_messaging)
+
+# grtc-bus-fuzz: hostile datagrams on every GRTC channel (fault injection).
+add_executable(grtc-bus-fuzz apps/grtc_bus_fuzz_main.cc)
+target_link_libraries(grtc-bus-fuzz PRIVATE grtc_messaging CLI11::CLI11)
+grtc_warnings(grtc-bus-fuzz)

@@ -25,3 +25,33 @@ grtc_warnings(grtc-plan)
 add_executable(grtc-guide apps/grtc_guide_main.cc)
 target_link_libraries(grtc-guide PRIVATE grtc_planner CLI11::CLI11)
 grtc_warnings(grtc-guide)
+
+# grtc-coordinator: Guided-RTC sessions over the bus (planner/coordinator).
+add_library(grtc_coordinator coordinator/src/coordinator.cc)
+target_include_directories(grtc_coordinator PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/coordinator/include)
+target_link_libraries(grtc_coordinator PUBLIC grtc_messaging)
+grtc_warnings(grtc_coordinator)
+
+add_executable(grtc-coordinator apps/grtc_coordinator_main.cc)
+target_link_libraries(grtc-coordinator PRIVATE grtc_coordinator CLI11::CLI11)
+grtc_warnings(grtc-coordinator)
+
+# grtc_worker: the planning worker process's core (LCM via grtc_messaging).
+add_library(grtc_worker worker/src/worker.cc)
+target_include_directories(grtc_worker PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/worker/include)
+target_link_libraries(grtc_worker PUBLIC grtc_messaging Threads::Threads)
+grtc_warnings(grtc_worker)
+
+add_executable(grtc-worker apps/grtc_worker_main.cc)
+target_link_libraries(grtc-worker PRIVATE grtc_worker CLI11::CLI11)
+grtc_warnings(grtc-worker)
+
+# grtc-replay: session logs read back, timeline, statistics, deterministic replanning (planner/replay).
+add_library(grtc_replay replay/src/session_replay.cc replay/src/replay_format.cc)
+target_include_directories(grtc_replay PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/replay/include)
+target_link_libraries(grtc_replay PUBLIC grtc_messaging nlohmann_json::nlohmann_json)
+grtc_warnings(grtc_replay)
+
+add_executable(grtc-replay apps/grtc_replay_main.cc)
+target_link_libraries(grtc-replay PRIVATE grtc_replay CLI11::CLI11)
+grtc_warnings(grtc-replay)

@@ -19,3 +19,4 @@ target_link_libraries(grtc_sim PRIVATE PkgConfig::CAIRO nlohmann_json::nlohmann_
 add_executable(grtc-scene apps/grtc_scene_main.cc)
 target_link_libraries(grtc-scene PRIVATE grtc_sim CLI11::CLI11)
 grtc_warnings(grtc-scene)
+add_subdirectory(server)

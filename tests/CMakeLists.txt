@@ -113,3 +113,55 @@ grtc_cli_test(guide_missing_scene --stderr "^grtc-guide: scene /nonexistent.xml:
   ${guide_cli} --scene /nonexistent.xml --source heuristic)
 grtc_cli_test(guide_reaches_easy 0
   ${guide_cli} --scene ${easy} --source heuristic --time-limit 60)
+
+# The planning worker on an in-process memq bus (planner/worker).
+grtc_test(worker_tests planner/worker_test.cc)
+target_link_libraries(worker_tests PRIVATE grtc_worker)
+
+# The typed bus on one memq LCM instance: headers, defensive decoding, counts.
+grtc_test(bus_tests lcm/bus_test.cc)
+target_link_libraries(bus_tests PRIVATE grtc_messaging)
+
+# grtc-replay's library: hand-written logs, replanning, garbage.
+grtc_test(replay_tests planner/replay_test.cc)
+target_link_libraries(replay_tests PRIVATE grtc_replay)
+
+# The state server (grtc-sim) in-process on one shared memq:// bus.
+grtc_test(sim_server_tests simulator/sim_server_test.cc)
+target_link_libraries(sim_server_tests PRIVATE grtc_sim_server)
+set(sim_cli $<TARGET_FILE:grtc-sim>)
+grtc_cli_test(sim_help 0 ${sim_cli} --help)
+grtc_cli_test(sim_missing_scene --stderr "^grtc-sim: scene /nonexistent.xml: cannot open" 2 ${sim_cli} --scene /nonexistent.xml)
+grtc_cli_test(sim_not_a_scene --stderr "^grtc-sim: scene .*: invalid MJCF" 2
+  ${sim_cli} --scene ${CMAKE_CURRENT_SOURCE_DIR}/cli/plan_without_states.json)
+grtc_cli_test(sim_bad_pace --stderr "^grtc-sim: --pace: must be a non-negative number" 2
+  ${sim_cli} --scene ${GRTC_SOURCE_DIR}/scenes/easy.xml --pace -1)
+
+# grtc-replay and grtc-bus-fuzz on the command line: exit codes and messages.
+set(replay_cli $<TARGET_FILE:grtc-replay>)
+set(fuzz_cli $<TARGET_FILE:grtc-bus-fuzz>)
+grtc_cli_test(replay_missing_log --stderr "^grtc-replay: log /nonexistent/x.lcm: no such file" 2 ${replay_cli} /nonexistent/x.lcm)
+grtc_cli_test(replay_not_a_log --stderr "^grtc-replay: log .*: no LCM events" 2 ${replay_cli} ${GRTC_SOURCE_DIR}/scenes/easy.xml)
+grtc_cli_test(replay_no_log 2 ${replay_cli})
+grtc_cli_test(bus_fuzz_memq 0 ${fuzz_cli} --lcm-url memq:// --count 600 --rate 100000)
+grtc_cli_test(bus_fuzz_unknown_channel --stderr "^grtc-bus-fuzz: --channels: 'NOPE' matches no GRTC channel" 2
+  ${fuzz_cli} --lcm-url memq:// --channels NOPE)
+grtc_cli_test(bus_fuzz_bad_rate --stderr "^grtc-bus-fuzz: --rate must be a positive number" 2
+  ${fuzz_cli} --lcm-url memq:// --rate 0)
+
+# The whole system as separate processes on a udpm bus of its own port per
+# test (the script adds a loopback multicast route where there is none).
+set(system_port 7761)
+foreach(mode session kill-worker fuzz)
+  add_test(NAME system_${mode}
+    COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/system/lcm_system_test.sh ${mode} ${CMAKE_BINARY_DIR} ${GRTC_SOURCE_DIR} ${system_port})
+  set_tests_properties(system_${mode} PROPERTIES TIMEOUT 300 RESOURCE_LOCK system_cores)
+  math(EXPR system_port "${system_port} + 1")
+endforeach()
+
+# The coordinator on the command line.
+set(coord_cli $<TARGET_FILE:grtc-coordinator>)
+grtc_cli_test(coordinator_help 0 ${coord_cli} --help)
+grtc_cli_test(coordinator_bad_race --stderr "^grtc-coordinator: race must be 1..16" 2 ${coord_cli} --race 0 --lcm-url memq://)
+grtc_cli_test(coordinator_bad_source --stderr "^grtc-coordinator: .*source" 2 ${coord_cli} --source nope --lcm-url memq://)
+grtc_cli_test(coordinator_no_system 4 ${coord_cli} --lcm-url memq:// --wait 0.5 --log-dir ${GRTC_CLI_OUT})

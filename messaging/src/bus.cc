@@ -6,6 +6,8 @@
 #include <chrono>
 #include <cstdlib>
 
+#include <spdlog/sinks/stdout_color_sinks.h>
+
 #include "grtc/common/errors.h"
 
 namespace grtc::msg {
@@ -26,6 +28,11 @@ std::string instanceId(std::string_view role) { return fmt::format("{}-{}-{}", r
 int64_t nowUtime() {
   return std::chrono::duration_cast<std::chrono::microseconds>(std::chrono::system_clock::now().time_since_epoch())
       .count();
+}
+
+void logToStderr(const std::string& role) {
+  spdlog::set_default_logger(spdlog::stderr_color_mt(role));
+  spdlog::set_pattern(fmt::format("[%H:%M:%S.%e] {}: %^%l%$: %v", role));
 }
 
 std::shared_ptr<lcm::LCM> connect(const std::string& url) {
@@ -72,12 +79,16 @@ void Bus::drop(const std::string& channel, Drop kind, const std::string& why) {
   }
 }
 
-bool Bus::isFresh(const std::string& channel, const grtc_msgs::header_t& h) {
+bool Bus::isFresh(const std::string& channel, const grtc_msgs::header_t& h, const SubscriptionBase* sub) {
   std::lock_guard<std::mutex> lock(counts_mutex_);
-  if (last_seq_.size() > 4096) last_seq_.clear();  // bounded: forged sender ids cannot grow it
-  int64_t& last = last_seq_[channel + '\n' + h.sender_id];
-  if (h.seq <= last) return false;
-  last = h.seq;
+  if (last_seen_.size() > 4096) last_seen_.clear();  // bounded: forged sender ids cannot grow it
+  auto& [last_seq, last_utime] =
+      last_seen_[fmt::format("{}\n{}\n{}", static_cast<const void*>(sub), channel, h.sender_id)];
+  // Newer seq: fresh. Older or equal seq but a later publish time: the sender
+  // restarted (its seq starts again at 1). Otherwise a copy or a late arrival.
+  if (h.seq <= last_seq && h.utime <= last_utime) return false;
+  last_seq = h.seq;
+  last_utime = h.utime;
   return true;
 }
 

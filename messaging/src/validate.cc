@@ -79,7 +79,8 @@ std::string problemIn(const grtc_msgs::header_t& m) {
 std::string problemIn(const grtc_msgs::scene_t& m) {
   Check c;
   c.header(m.header).nonEmpty(m.scene_id, "scene_id").text(m.name, "name", L::kMaxText);
-  c.nonEmpty(m.mjcf, "mjcf").text(m.mjcf, "mjcf", L::kMaxMjcf);
+  if (c.ok() && m.mjcf.empty()) return "mjcf: empty";
+  c.text(m.mjcf, "mjcf", L::kMaxMjcf);
   return c.why();
 }
 

@@ -44,6 +44,7 @@ class Session {
   SessionResult run() {
     std::vector<ActionOutcome> history;
     for (int index = 0;; ++index) {
+      current_index_ = index;
       if (stopped()) return finish("cancelled");
       if (remaining() <= 0) return finish("out_of_time");
       if (result_.proposed_actions >= config_.max_actions) return finish("max_actions");
@@ -80,7 +81,8 @@ class Session {
   void report(const std::string& phase, int index, const std::string& action, double phase_elapsed,
               double phase_budget) {
     if (progress_)
-      progress_({phase, index, action, phase_elapsed, phase_budget, elapsed(), config_.overall_time_s});
+      progress_({phase, index, action, phase_elapsed, phase_budget, elapsed(), config_.overall_time_s,
+                 result_.proposed_actions, result_.successful_actions, result_.guidance_time_s});
   }
 
   Subproblem subproblem(SubproblemKind kind, int index, const HighLevelAction& action, const sim::Snapshot& start,
@@ -199,7 +201,7 @@ class Session {
   // executor reports (the prediction itself in-process).
   bool execute(const sim::Snapshot& start, const Plan& plan, const sim::Snapshot& predicted,
                const std::string& label) {
-    report("executing", result_.proposed_actions, label, 0, 0);
+    report("executing", current_index_, label, 0, 0);
     ExecutionOutcome done = executor_.execute(start, plan, predicted, label);
     if (!done.state.empty()) result_.final_state = std::move(done.state);
     if (!done.ok) {
@@ -240,6 +242,7 @@ class Session {
   PlanExecutor& executor_;
   std::function<bool()> should_stop_;
   std::string last_execution_failure_;
+  int current_index_ = 0;
   const Clock::time_point t0_ = Clock::now();
   SessionResult result_;
 };

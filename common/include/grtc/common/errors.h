@@ -16,6 +16,7 @@ enum ExitCode : int {
   kExitNoSolution = 1,  ///< ran correctly, but found no verified solution
   kExitBadInput = 2,    ///< a file, flag or value was rejected before work started
   kExitInternal = 3,    ///< unexpected failure (a bug): please report it
+  kExitUnavailable = 4, ///< a process it needs (state server, workers) did not answer in time
 };
 
 /// Input the user can fix: a missing file, an invalid scene, a bad value.

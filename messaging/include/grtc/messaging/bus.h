@@ -8,7 +8,7 @@
 // exactly -> "malformed" (the generated decoders are hardened against huge
 // length fields, cmake/harden_lcm_decoders.cmake); problemIn() -> "invalid";
 // a (sender, seq) not newer than the last seen on that channel ->
-// "duplicate"; a handler throwing -> "rejected". Each drop is counted and
+// "duplicate" (unless its utime is later: a restarted sender); a handler throwing -> "rejected". Each drop is counted and
 // logged (rate-limited); the process keeps running.
 //
 // Threads: handle() from one thread only (LCM 1.3.1); publish() from any.
@@ -45,6 +45,10 @@ inline std::string resolveUrl(const std::string& flag) { return flag.empty() ? d
 std::string instanceId(std::string_view role);
 std::string hostName();
 int64_t nowUtime();
+
+/// Process logs go to stderr ("[time] role: [level] message"): stdout is for
+/// results (--json). Every process main calls this first.
+void logToStderr(const std::string& role);
 
 /// Opens LCM; throws InputError naming the url when it cannot (typically no
 /// multicast route: see docs/distributed.md).
@@ -136,7 +140,7 @@ class Bus {
     Typed(Bus& bus, std::function<void(const T&)> h) : bus_(bus), handler(std::move(h)) {}
     void onRaw(const lcm::ReceiveBuffer* rbuf, const std::string& channel) override {
       T msg;
-      const std::string why = bus_.decodeInto(rbuf, channel, msg);
+      const std::string why = bus_.decodeInto(rbuf, channel, msg, this);
       if (!why.empty()) return;
       try {
         handler(msg);
@@ -150,19 +154,21 @@ class Bus {
 
   enum class Drop { kMalformed, kInvalid, kDuplicate, kRejected };
   void drop(const std::string& channel, Drop kind, const std::string& why);
-  bool isFresh(const std::string& channel, const grtc_msgs::header_t& h);
+  /// Per subscription: two handlers of one channel each see every message once.
+  bool isFresh(const std::string& channel, const grtc_msgs::header_t& h, const SubscriptionBase* sub);
   void accepted(const std::string& channel, size_t bytes);
 
   /// "" and `msg` filled when the datagram is a well-formed, valid, new T.
   template <class T>
-  std::string decodeInto(const lcm::ReceiveBuffer* rbuf, const std::string& channel, T& msg) {
+  std::string decodeInto(const lcm::ReceiveBuffer* rbuf, const std::string& channel, T& msg,
+                         const SubscriptionBase* sub) {
     std::string why;
     switch (decodeChecked(rbuf->data, rbuf->data_size, msg, why)) {
       case DecodeStatus::kMalformed: return fail(channel, Drop::kMalformed, why);
       case DecodeStatus::kInvalid: return fail(channel, Drop::kInvalid, why);
       case DecodeStatus::kOk: break;
     }
-    if (!isFresh(channel, msg.header)) return fail(channel, Drop::kDuplicate, "duplicate or stale");
+    if (!isFresh(channel, msg.header, sub)) return fail(channel, Drop::kDuplicate, "duplicate or stale");
     accepted(channel, rbuf->data_size);
     return "";
   }
@@ -178,7 +184,8 @@ class Bus {
   std::vector<std::unique_ptr<SubscriptionBase>> subs_;
   mutable std::mutex counts_mutex_;
   std::map<std::string, ChannelCounts> counts_;
-  std::unordered_map<std::string, int64_t> last_seq_;  ///< channel + sender -> last seq
+  /// subscription + channel + sender -> last (seq, utime)
+  std::unordered_map<std::string, std::pair<int64_t, int64_t>> last_seen_;
 };
 
 }  // namespace grtc::msg

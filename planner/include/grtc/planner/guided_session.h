@@ -52,6 +52,8 @@ struct SessionProgress {
   std::string action;     ///< describe() of the current action
   double phase_elapsed_s = 0.0, phase_budget_s = 0.0;
   double session_elapsed_s = 0.0, session_budget_s = 0.0;
+  int proposed_actions = 0, successful_actions = 0;
+  double guidance_time_s = 0.0;
 };
 
 struct ActionRecord {

@@ -1,0 +1,129 @@
+// grtc-coordinator: runs one Guided-RTC session over the LCM bus: actions from
+// the heuristic, a scripted file or the operator console; approach, push and
+// reach subproblems on grtc-worker processes; execution on grtc-sim.
+#include <CLI/CLI.hpp>
+#include <fmt/format.h>
+#include <spdlog/spdlog.h>
+
+#include <chrono>
+#include <csignal>
+#include <nlohmann/json.hpp>
+
+#include "grtc/common/errors.h"
+#include "grtc/common/tool_main.h"
+#include "grtc/coordinator/coordinator.h"
+#include "grtc/messaging/bus.h"
+#include "grtc/planner/actions.h"
+
+namespace {
+
+using namespace grtc;
+
+volatile std::sig_atomic_t g_stop = 0;
+void onSignal(int) { g_stop = 1; }
+
+struct Options {
+  coordinator::CoordinatorConfig config;
+  std::string planner = "kpiece";
+  std::string lcm_url;
+  bool json = false;
+};
+
+nlohmann::json toJson(const planner::SessionResult& r, const coordinator::Coordinator& c, const Options& opt) {
+  nlohmann::json actions = nlohmann::json::array();
+  for (const planner::ActionRecord& a : r.actions)
+    actions.push_back({{"action", planner::describe(a.outcome.action)},
+                       {"success", a.outcome.success},
+                       {"failed_phase", a.outcome.failed_phase},
+                       {"reason", a.outcome.reason},
+                       {"approach_s", a.approach_s},
+                       {"push_s", a.push_s}});
+  return {{"success", r.success},
+          {"session_id", c.sessionId()},
+          {"log", c.logPath()},
+          {"source", opt.config.source},
+          {"seed", opt.config.session.seed},
+          {"race", opt.config.race},
+          {"planning_time_s", r.total_time_s},
+          {"guidance_time_s", r.guidance_time_s},
+          {"action_planning_time_s", r.action_planning_time_s},
+          {"reach_time_s", r.reach_time_s},
+          {"proposed_actions", r.proposed_actions},
+          {"successful_actions", r.successful_actions},
+          {"failure_reason", r.failure_reason.empty() ? nullptr : nlohmann::json(r.failure_reason)},
+          {"actions", actions}};
+}
+
+int run(Options& opt) {
+  const auto kind = planner::parsePlannerKind(opt.planner);
+  if (!kind) throw InputError(fmt::format("--planner: unknown planner '{}' (rrt, kpiece)", opt.planner));
+  opt.config.session.planner = *kind;
+  msg::logToStderr("coordinator");
+  auto lcm = msg::connect(msg::resolveUrl(opt.lcm_url));
+  msg::Bus bus(lcm, msg::instanceId("coordinator"));
+  coordinator::Coordinator coord(bus, opt.config);
+  std::signal(SIGINT, onSignal);
+  std::signal(SIGTERM, onSignal);
+  bool stopping = false;
+  while (!coord.finished()) {
+    bus.handle(50);
+    coord.tick();
+    if (g_stop && !stopping) {
+      spdlog::info("stopping: cancelling the session");
+      coord.stop();
+      stopping = true;
+    }
+  }
+  // Let the final status and the last messages reach the log.
+  const auto t_end = std::chrono::steady_clock::now() + std::chrono::milliseconds(500);
+  while (std::chrono::steady_clock::now() < t_end) {
+    bus.handle(50);
+    coord.tick();
+  }
+  spdlog::info("bus: {}", bus.countsSummary());
+  const planner::SessionResult r = coord.result();
+  if (opt.json) {
+    fmt::print("{}\n", toJson(r, coord, opt).dump());
+  } else {
+    for (const planner::ActionRecord& a : r.actions)
+      fmt::print("  {:<34} {}\n", planner::describe(a.outcome.action),
+                 a.outcome.success ? fmt::format("ok ({:.1f} s)", a.approach_s + a.push_s)
+                                   : fmt::format("failed in {}: {}", a.outcome.failed_phase, a.outcome.reason));
+    fmt::print("session {}: {}: {:.1f} s in all ({:.1f} s guidance, {:.1f} s actions, {:.1f} s reach), {} of {} "
+               "actions succeeded; log {}\n",
+               coord.sessionId(), r.success ? "success" : "no plan (" + r.failure_reason + ")", r.total_time_s,
+               r.guidance_time_s, r.action_planning_time_s, r.reach_time_s, r.successful_actions, r.proposed_actions,
+               coord.logPath());
+  }
+  return coord.exitCode();
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{
+      "grtc-coordinator: one Guided-RTC session over LCM (docs/distributed.md). Needs grtc-sim and at least one\n"
+      "grtc-worker on the same bus.\n"
+      "Exit codes: 0 goal reached with a verified, executed plan, 1 not reached, 2 bad input, 3 internal error,\n"
+      "4 no state server or workers answered within --wait."};
+  Options opt;
+  auto& c = opt.config;
+  app.add_option("--source", c.source, "heuristic, heuristic-paper, scripted:FILE or console")->capture_default_str();
+  app.add_option("--planner", opt.planner, "rrt or kpiece")->capture_default_str();
+  app.add_option("--time-limit", c.session.overall_time_s, "T_overall, seconds")->capture_default_str();
+  app.add_option("--push-time-limit", c.session.pushing_time_s, "T_pushing, seconds")->capture_default_str();
+  app.add_option("--seed", c.session.seed, "session seed (each subproblem derives its own)")->capture_default_str();
+  app.add_option("--race", c.race, "workers raced on each subproblem, with different seeds")->capture_default_str();
+  app.add_option("--min-workers", c.min_workers, "wait for this many workers before starting")->capture_default_str();
+  app.add_option("--worker-timeout", c.worker_timeout_s, "seconds without a heartbeat before a worker's request moves")
+      ->capture_default_str();
+  app.add_option("--wait", c.system_wait_s, "seconds to wait for the state server and workers")->capture_default_str();
+  app.add_option("--session-id", c.session_id, "default: s<UTC time>-<pid>");
+  app.add_option("--log-dir", c.log_dir, "session logs (default $GRTC_LOG_DIR or ~/.local/state/grtc/sessions)");
+  app.add_option("--lcm-url", opt.lcm_url, "default $LCM_DEFAULT_URL or " + std::string(msg::kProjectUrl));
+  app.add_flag("--json", opt.json, "one JSON object with the outcome on stdout");
+  bool no_direct = false;
+  app.add_flag("--no-direct", no_direct, "sample only: do not try straight paths first (benchmarks)");
+  app.callback([&] { c.session.try_direct = !no_direct; });
+  return runTool("grtc-coordinator", app, argc, argv, [&] { return run(opt); });
+}

@@ -1,0 +1,78 @@
+#!/usr/bin/env bash
+# Starts a whole GRTC system on this machine: the state server (grtc-sim), one
+# planning worker per core (grtc-worker) and a coordinator running one
+# Guided-RTC session; the session's progress is printed here, every process's
+# log goes to the run directory. Ctrl-C stops all of them.
+#
+#   scripts/launch.sh --scene FILE [--workers N] [--source SPEC] [--lcm-url URL]
+#                     [--run-dir DIR] [--no-coordinator] [-- COORDINATOR-FLAGS...]
+#
+#   --workers N       planning workers on this machine (default: one per core)
+#   --source SPEC     heuristic (default), heuristic-paper, scripted:FILE, console
+#   --lcm-url URL     default $LCM_DEFAULT_URL or udpm://239.255.76.91:7691?ttl=0
+#   --run-dir DIR     process logs and the session log (default runs/<UTC time>)
+#   --no-coordinator  only sim and workers (a coordinator or console elsewhere)
+# Anything after -- goes to grtc-coordinator (--seed, --time-limit, --race, ...).
+# Exit code: the coordinator's (0 goal reached, 1 not, 2 bad input, 4 no system);
+# 130 after Ctrl-C. More workers on other machines: docs/distributed.md.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+BIN=${GRTC_BUILD_DIR:-build}
+SCENE=""
+WORKERS=$(nproc)
+SOURCE=heuristic
+URL=${LCM_DEFAULT_URL:-"udpm://239.255.76.91:7691?ttl=0"}
+RUN_DIR=""
+COORDINATOR=1
+EXTRA=()
+while (($#)); do
+  case "$1" in
+    --scene) SCENE=$2; shift 2 ;;
+    --workers) WORKERS=$2; shift 2 ;;
+    --source) SOURCE=$2; shift 2 ;;
+    --lcm-url) URL=$2; shift 2 ;;
+    --run-dir) RUN_DIR=$2; shift 2 ;;
+    --no-coordinator) COORDINATOR=0; shift ;;
+    --) shift; EXTRA=("$@"); break ;;
+    *) echo "launch.sh: unknown option '$1' (see the comment at the top of scripts/launch.sh)" >&2; exit 2 ;;
+  esac
+done
+[[ -n $SCENE ]] || { echo "launch.sh: --scene FILE is required" >&2; exit 2; }
+[[ -r $SCENE ]] || { echo "launch.sh: scene $SCENE: cannot read" >&2; exit 2; }
+[[ $WORKERS =~ ^[0-9]+$ && $WORKERS -ge 1 ]] || { echo "launch.sh: --workers must be a positive integer, got '$WORKERS'" >&2; exit 2; }
+for tool in simulator/grtc-sim planner/grtc-worker planner/grtc-coordinator; do
+  [[ -x $BIN/$tool ]] || { echo "launch.sh: $BIN/$tool is missing: run scripts/setup.sh first" >&2; exit 2; }
+done
+RUN_DIR=${RUN_DIR:-runs/$(date -u +%Y%m%d-%H%M%S)}
+mkdir -p "$RUN_DIR"
+export LCM_DEFAULT_URL=$URL
+[[ $URL == udpm://* ]] && scripts/multicast_route.sh
+
+PIDS=()
+stop_all() {
+  for pid in "${PIDS[@]}"; do kill -TERM "$pid" 2>/dev/null || true; done
+  for pid in "${PIDS[@]}"; do wait "$pid" 2>/dev/null || true; done
+  PIDS=()
+}
+trap 'echo "launch.sh: stopping" >&2; stop_all; exit 130' INT TERM
+
+"$BIN"/simulator/grtc-sim --scene "$SCENE" --state-file "$RUN_DIR/sim_state.json" 2>"$RUN_DIR/sim.log" &
+PIDS+=($!)
+for ((i = 1; i <= WORKERS; i++)); do
+  "$BIN"/planner/grtc-worker 2>"$RUN_DIR/worker-$i.log" &
+  PIDS+=($!)
+done
+echo "launch.sh: grtc-sim ($SCENE) and $WORKERS worker(s) on $URL; logs in $RUN_DIR" >&2
+
+if ((COORDINATOR == 0)); then
+  echo "launch.sh: no coordinator; Ctrl-C stops the system" >&2
+  wait
+  exit 0
+fi
+status=0
+"$BIN"/planner/grtc-coordinator --source "$SOURCE" --min-workers "$WORKERS" --log-dir "$RUN_DIR" "${EXTRA[@]}" &
+# The coordinator goes first on Ctrl-C: it cancels its requests and logs the end.
+PIDS=("$!" "${PIDS[@]}")
+wait "${PIDS[0]}" || status=$?
+stop_all
+exit $status

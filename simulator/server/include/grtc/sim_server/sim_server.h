@@ -1,0 +1,149 @@
+// The state server (grtc-sim) as a library: it owns the authoritative world of
+// one scene, publishes the scene and the world state, and executes verified
+// plans sent on GRTC_EXEC_REQUEST (docs/sim_server.md).
+//
+// Single-threaded: everything (bus handling, execution, publishing) happens in
+// poll(), which the owner calls in a loop (run() does). Execution proceeds in
+// slices between bus turns, so the periodic publishing keeps going while a
+// plan runs. With memq:// the test's subscribers and the server share one
+// lcm::LCM and poll() dispatches both.
+#pragma once
+
+#include <atomic>
+#include <chrono>
+#include <cstdint>
+#include <deque>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "grtc/messaging/bus.h"
+#include "grtc/planner/plan.h"
+#include "grtc/sim/scene.h"
+#include "grtc/sim/world.h"
+#include "grtc_msgs/exec_request_t.hpp"
+#include "grtc_msgs/exec_status_t.hpp"
+#include "grtc_msgs/scene_t.hpp"
+#include "grtc_msgs/world_state_t.hpp"
+
+namespace grtc::sim_server {
+
+/// A scene as the server serves it: the MJCF text travels in scene_t.
+struct ServedScene {
+  std::string mjcf;
+  std::string label;     ///< the file name (scene_t.name, messages)
+  std::string scene_id;  ///< msg::sceneIdOf(mjcf)
+  std::shared_ptr<const sim::Scene> scene;
+};
+
+/// Loads `mjcf` with Scene::loadString(mjcf, label); throws InputError naming
+/// `label` on a bad scene or one too large for a scene_t.
+ServedScene serveScene(std::string mjcf, std::string label);
+/// Reads and loads a scene file; throws InputError naming the file.
+ServedScene serveSceneFile(const std::string& path);
+
+struct SimServerConfig {
+  double state_rate_hz = 2.0;   ///< world state re-published at this rate (0: only on change)
+  double scene_period_s = 2.0;  ///< scene re-published this often (0: only at start)
+  double pace = 0.0;            ///< 0: execute as fast as possible; 1: real time; 2: twice as fast
+  std::string state_file;       ///< "" for none; else resumed from and written after every change
+  std::string source = "sim";   ///< world_state_t.source
+  size_t remembered_execs = 64; ///< final statuses kept to answer repeated requests
+  double max_plan_s = 3600.0;   ///< longer plans (sum of durations) are refused: "plan_too_long"
+  double slice_s = 0.02;        ///< unpaced: wall time spent executing per poll()
+  double status_period_s = 0.1; ///< RUNNING statuses at most this often (and once a second without progress)
+};
+/// Throws InputError naming the field unless every value is usable.
+void validate(const SimServerConfig& config);
+
+class SimServer {
+ public:
+  struct Stats {
+    long long executed = 0;  ///< requests accepted and run (done or failed)
+    long long failed = 0;    ///< of which stopped by a violation
+    long long refused = 0;
+    long long repeated = 0;  ///< already executed (or running): status re-sent
+  };
+
+  /// Subscribes to GRTC_EXEC_REQUEST on `bus` (which must outlive the server;
+  /// give each server a bus of its own: a destroyed server's subscription
+  /// stays on the bus, inert) and resumes from config.state_file if it holds a state of this scene.
+  /// Throws InputError on a bad config or an unwritable state file.
+  SimServer(msg::Bus& bus, ServedScene scene, SimServerConfig config = {});
+  ~SimServer();
+  SimServer(const SimServer&) = delete;
+  SimServer& operator=(const SimServer&) = delete;
+
+  /// Publishes the scene and the current world state. poll() calls it the
+  /// first time if the owner has not.
+  void start();
+  /// One turn: dispatches what arrives within `timeout_ms` (less when a duty
+  /// is due sooner, 0 while an unpaced plan runs), then executes the next
+  /// slice of the running plan and publishes what is due.
+  void poll(int timeout_ms);
+  /// poll() until `stop` holds (checked at least every 100 ms).
+  void run(const std::atomic<bool>& stop);
+
+  const std::string& sceneId() const { return scene_.scene_id; }
+  const sim::Scene& scene() const { return *scene_.scene; }
+  const std::shared_ptr<const sim::Scene>& scenePtr() const { return scene_.scene; }
+  /// The committed state (what the last world_state_t carried).
+  int64_t stateId() const { return state_id_; }
+  sim::Snapshot snapshot() const;
+  const std::string& violation() const { return committed_.violation; }
+  bool executing() const { return active_.has_value(); }
+  /// True when the state came from config.state_file.
+  bool resumed() const { return resumed_; }
+  Stats stats() const { return stats_; }
+
+ private:
+  struct Execution {
+    grtc_msgs::exec_status_t status;  ///< RUNNING, controls_done advancing
+    std::string label;
+    int64_t start_state_id = 0;
+    planner::Plan plan;
+    std::vector<double> end_s;        ///< plan time at the end of each control
+    size_t next = 0;
+    std::chrono::steady_clock::time_point started;
+    std::chrono::steady_clock::time_point last_status;
+    int32_t published_done = 0;       ///< controls_done of the last RUNNING status sent
+  };
+
+  void onExecRequest(const grtc_msgs::exec_request_t& req);
+  void refuse(const grtc_msgs::exec_request_t& req, const std::string& reason, const std::string& detail);
+  void advance();
+  void finish(int8_t state, const std::string& reason);
+  /// state_id + 1, committed message rebuilt from the world, published, saved.
+  void commit(const std::string& violation);
+  void publishState();
+  void publishScene();
+  void publishStatus(grtc_msgs::exec_status_t status);
+  void remember(const grtc_msgs::exec_status_t& final_status);
+  const grtc_msgs::exec_status_t* recall(const std::string& session_id, const std::string& exec_id) const;
+  /// Duties due now; returns the time until the next one.
+  std::chrono::steady_clock::duration duties();
+
+  bool loadStateFile();
+  void saveStateFile(bool throw_on_error);
+
+  msg::Bus& bus_;
+  ServedScene scene_;
+  SimServerConfig config_;
+  std::unique_ptr<sim::World> world_;
+  grtc_msgs::scene_t scene_msg_;
+  grtc_msgs::world_state_t committed_;
+  int64_t state_id_ = 1;
+  bool resumed_ = false;
+  bool started_ = false;
+  std::optional<Execution> active_;
+  std::deque<grtc_msgs::exec_status_t> recent_;
+  std::optional<grtc_msgs::exec_status_t> interrupted_;  ///< from the state file, published by start()
+  Stats stats_;
+  std::chrono::steady_clock::time_point next_state_pub_, next_scene_pub_;
+  int handle_errors_ = 0;
+  int save_failures_ = 0;
+  std::shared_ptr<int> alive_ = std::make_shared<int>(0);  ///< expires with the server (see the subscription)
+};
+
+}  // namespace grtc::sim_server

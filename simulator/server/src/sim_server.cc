@@ -1,0 +1,442 @@
+#include "grtc/sim_server/sim_server.h"
+
+#include <fmt/format.h>
+#include <spdlog/spdlog.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <cerrno>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+#include <thread>
+
+#include "grtc/common/errors.h"
+#include "grtc/messaging/channels.h"
+#include "grtc/messaging/convert.h"
+#include "grtc/messaging/validate.h"
+
+namespace grtc::sim_server {
+
+using Clock = std::chrono::steady_clock;
+using grtc_msgs::exec_request_t;
+using grtc_msgs::exec_status_t;
+
+namespace {
+
+constexpr const char* kStateFormat = "grtc-sim-state/1";
+
+Clock::duration seconds(double s) {
+  return std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(s));
+}
+
+std::string stateName(int8_t s) {
+  switch (s) {
+    case exec_status_t::STATE_RUNNING: return "running";
+    case exec_status_t::STATE_DONE: return "done";
+    case exec_status_t::STATE_REFUSED: return "refused";
+    case exec_status_t::STATE_FAILED: return "failed";
+  }
+  return "state " + std::to_string(s);
+}
+
+std::string execName(const std::string& session_id, const std::string& exec_id) {
+  return session_id + "/" + exec_id;
+}
+
+}  // namespace
+
+ServedScene serveScene(std::string mjcf, std::string label) {
+  if (mjcf.size() > msg::MessageLimits::kMaxMjcf)
+    throw InputError(fmt::format("scene {}: {} bytes of MJCF, more than the {} a scene_t carries", label, mjcf.size(),
+                                 msg::MessageLimits::kMaxMjcf));
+  ServedScene s;
+  s.scene = sim::Scene::loadString(mjcf, label);
+  s.scene_id = msg::sceneIdOf(mjcf);
+  s.mjcf = std::move(mjcf);
+  s.label = std::move(label);
+  return s;
+}
+
+ServedScene serveSceneFile(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw InputError(fmt::format("scene {}: cannot open file ({})", path, std::strerror(errno)));
+  std::ostringstream text;
+  text << in.rdbuf();
+  if (in.bad()) throw InputError(fmt::format("scene {}: cannot read file", path));
+  return serveScene(text.str(), path);
+}
+
+void validate(const SimServerConfig& c) {
+  auto nonNegative = [](double v, const char* field) {
+    if (!std::isfinite(v) || v < 0)
+      throw InputError(fmt::format("{}: must be a non-negative number, got {}", field, v));
+  };
+  nonNegative(c.state_rate_hz, "--state-rate");
+  nonNegative(c.scene_period_s, "--scene-period");
+  nonNegative(c.pace, "--pace");
+  requirePositive(c.max_plan_s, "max_plan_s");
+  requirePositive(c.slice_s, "slice_s");
+  nonNegative(c.status_period_s, "status_period_s");
+  if (c.remembered_execs < 1) throw InputError("remembered_execs: must be at least 1");
+  if (c.source.empty()) throw InputError("source: must not be empty");
+}
+
+SimServer::SimServer(msg::Bus& bus, ServedScene scene, SimServerConfig config)
+    : bus_(bus), scene_(std::move(scene)), config_(std::move(config)) {
+  validate(config_);
+  world_ = std::make_unique<sim::World>(scene_.scene);
+  scene_msg_.scene_id = scene_.scene_id;
+  scene_msg_.name = scene_.label;
+  scene_msg_.mjcf = scene_.mjcf;
+  committed_ = msg::worldStateOf(*world_, scene_.scene_id, state_id_, config_.source);
+  resumed_ = loadStateFile();
+  if (!config_.state_file.empty()) saveStateFile(/*throw_on_error=*/true);
+  // Bus has no unsubscribe: once this server is gone its handler stays
+  // registered but does nothing.
+  bus_.subscribe<exec_request_t>(msg::channel::kExecRequest,
+                                 [this, alive = std::weak_ptr<int>(alive_)](const exec_request_t& req) {
+                                   if (alive.lock()) onExecRequest(req);
+                                 });
+}
+
+SimServer::~SimServer() = default;
+
+sim::Snapshot SimServer::snapshot() const { return sim::Snapshot(committed_.snapshot.begin(), committed_.snapshot.end()); }
+
+void SimServer::start() {
+  started_ = true;
+  publishScene();
+  publishState();
+  if (interrupted_) publishStatus(*interrupted_);
+  interrupted_.reset();
+}
+
+void SimServer::run(const std::atomic<bool>& stop) {
+  if (!started_) start();
+  while (!stop.load()) poll(100);
+}
+
+void SimServer::poll(int timeout_ms) {
+  if (!started_) start();
+  const Clock::duration wait = std::clamp<Clock::duration>(duties(), Clock::duration::zero(),
+                                                           std::chrono::milliseconds(std::max(timeout_ms, 0)));
+  // Round up: a 0 ms wait for a duty 0.4 ms away would spin.
+  const int wait_ms = static_cast<int>(std::chrono::ceil<std::chrono::milliseconds>(wait).count());
+  int r = bus_.lcm().handleTimeout(wait_ms);
+  // Drain what is queued, bounded so a flood cannot starve execution.
+  for (int n = 0; r > 0 && n < 1000; ++n) r = bus_.lcm().handleTimeout(0);
+  if (r < 0 && errno != EINTR) {  // EINTR: a signal; the owner's stop flag decides
+    if (++handle_errors_ <= 5 || handle_errors_ % 1000 == 0)
+      spdlog::warn("{}: LCM handle failed (#{})", bus_.senderId(), handle_errors_);
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  duties();
+}
+
+Clock::duration SimServer::duties() {
+  if (active_) advance();
+  Clock::time_point now = Clock::now();
+  if (config_.scene_period_s > 0 && now >= next_scene_pub_) publishScene();
+  if (config_.state_rate_hz > 0 && now >= next_state_pub_) publishState();
+
+  Clock::time_point next = now + std::chrono::hours(1);
+  if (config_.scene_period_s > 0) next = std::min(next, next_scene_pub_);
+  if (config_.state_rate_hz > 0) next = std::min(next, next_state_pub_);
+  if (active_) {
+    if (config_.pace > 0) next = std::min(next, active_->started + seconds(active_->end_s[active_->next] / config_.pace));
+    else next = now;
+  }
+  return std::max(next - Clock::now(), Clock::duration::zero());
+}
+
+void SimServer::publishScene() {
+  grtc_msgs::scene_t m = scene_msg_;
+  bus_.publish(msg::channel::kScene, m);
+  next_scene_pub_ = Clock::now() + seconds(config_.scene_period_s);
+}
+
+void SimServer::publishState() {
+  grtc_msgs::world_state_t m = committed_;
+  bus_.publish(msg::channel::kWorldState, m);
+  if (config_.state_rate_hz > 0) next_state_pub_ = Clock::now() + seconds(1.0 / config_.state_rate_hz);
+}
+
+void SimServer::publishStatus(exec_status_t status) { bus_.publish(msg::channel::kExecStatus, status); }
+
+void SimServer::commit(const std::string& violation) {
+  ++state_id_;
+  committed_ = msg::worldStateOf(*world_, scene_.scene_id, state_id_, config_.source);
+  committed_.violation = violation;
+  publishState();
+  saveStateFile(/*throw_on_error=*/false);
+}
+
+void SimServer::remember(const exec_status_t& final_status) {
+  recent_.push_back(final_status);
+  while (recent_.size() > config_.remembered_execs) recent_.pop_front();
+}
+
+const exec_status_t* SimServer::recall(const std::string& session_id, const std::string& exec_id) const {
+  for (auto it = recent_.rbegin(); it != recent_.rend(); ++it)
+    if (it->session_id == session_id && it->exec_id == exec_id) return &*it;
+  return nullptr;
+}
+
+void SimServer::refuse(const exec_request_t& req, const std::string& reason, const std::string& detail) {
+  exec_status_t s;
+  s.session_id = req.session_id;
+  s.exec_id = req.exec_id;
+  s.state = exec_status_t::STATE_REFUSED;
+  s.reason = reason;
+  s.controls_done = 0;
+  s.controls_total = req.num_controls;
+  s.result_state_id = state_id_;
+  publishStatus(s);
+  ++stats_.refused;
+  spdlog::info("exec {} '{}': refused: {} ({})", execName(req.session_id, req.exec_id), req.label, reason, detail);
+}
+
+void SimServer::onExecRequest(const exec_request_t& req) {
+  const std::string name = execName(req.session_id, req.exec_id);
+  if (active_ && active_->status.session_id == req.session_id && active_->status.exec_id == req.exec_id) {
+    ++stats_.repeated;
+    publishStatus(active_->status);
+    spdlog::info("exec {} '{}': repeated while running, status re-sent ({}/{} controls)", name, req.label,
+                 active_->status.controls_done, active_->status.controls_total);
+    return;
+  }
+  if (const exec_status_t* done = recall(req.session_id, req.exec_id)) {
+    ++stats_.repeated;
+    publishStatus(*done);
+    spdlog::info("exec {} '{}': already executed, final status re-sent ({}, state {})", name, req.label,
+                 stateName(done->state), done->result_state_id);
+    return;
+  }
+  if (active_)
+    return refuse(req, "busy", fmt::format("executing {}", execName(active_->status.session_id, active_->status.exec_id)));
+  if (req.start_state_id != state_id_)
+    return refuse(req, "stale_start", fmt::format("start_state_id {}, current state {}", req.start_state_id, state_id_));
+  if (req.num_controls <= 0) return refuse(req, "empty_plan", "no controls");
+  if (req.controls.size() != static_cast<size_t>(req.num_controls) ||
+      req.durations_s.size() != static_cast<size_t>(req.num_controls))
+    return refuse(req, "malformed_plan", "array lengths differ from num_controls");
+
+  Execution e;
+  e.plan = msg::takePlan(req);
+  double t = 0;
+  for (double d : e.plan.durations_s) e.end_s.push_back(t += d);
+  if (t > config_.max_plan_s)
+    return refuse(req, "plan_too_long", fmt::format("{:.1f} s of motion, at most {:.1f} s", t, config_.max_plan_s));
+  e.label = req.label;
+  e.start_state_id = state_id_;
+  e.status.session_id = req.session_id;
+  e.status.exec_id = req.exec_id;
+  e.status.state = exec_status_t::STATE_RUNNING;
+  e.status.controls_done = 0;
+  e.status.controls_total = req.num_controls;
+  e.status.result_state_id = state_id_;
+  e.started = e.last_status = Clock::now();
+  // Exactly what the coordinator re-simulated: the published snapshot, then
+  // applyTwist per control (planner::resimulate).
+  world_->restore(snapshot());
+  spdlog::debug("exec {} '{}': started, {} controls, {:.1f} s of motion, from state {}", name, req.label,
+                req.num_controls, t, state_id_);
+  publishStatus(e.status);
+  active_ = std::move(e);
+  saveStateFile(/*throw_on_error=*/false);  // records the running execution
+}
+
+void SimServer::advance() {
+  const size_t n = active_->plan.controls.size();
+  const Clock::time_point slice_end = Clock::now() + seconds(config_.slice_s);
+  while (active_->next < n) {
+    Execution& e = *active_;
+    const Clock::time_point now = Clock::now();
+    if (config_.pace > 0 ? now < e.started + seconds(e.end_s[e.next] / config_.pace) : now >= slice_end) break;
+    const size_t i = e.next;
+    const sim::RolloutResult r = world_->applyTwist(e.plan.controls[i], e.plan.durations_s[i]);
+    if (!r.valid()) return finish(exec_status_t::STATE_FAILED, std::string(sim::violationName(r.violation)));
+    e.next = i + 1;
+    e.status.controls_done = static_cast<int32_t>(e.next);
+    if (e.next == n) return finish(exec_status_t::STATE_DONE, "");
+    if (config_.pace > 0) {
+      // Paced: every control's end is a state of its own, published as it comes.
+      commit("");
+      e.status.result_state_id = state_id_;
+    }
+  }
+  // Progress at most every status_period_s; unchanged progress once a second
+  // (a slow paced control still shows the execution alive).
+  Execution& e = *active_;
+  const Clock::time_point now = Clock::now();
+  const Clock::duration since = now - e.last_status;
+  if ((e.status.controls_done != e.published_done && since >= seconds(config_.status_period_s)) ||
+      since >= std::chrono::seconds(1)) {
+    e.last_status = now;
+    e.published_done = e.status.controls_done;
+    publishStatus(e.status);
+  }
+}
+
+void SimServer::finish(int8_t state, const std::string& reason) {
+  Execution e = std::move(*active_);
+  active_.reset();
+  exec_status_t s = e.status;
+  s.state = state;
+  s.reason = reason;
+  s.result_state_id = state_id_ + 1;
+  remember(s);
+  commit(state == exec_status_t::STATE_FAILED ? reason : "");  // world state first, then the status
+  publishStatus(s);
+  ++stats_.executed;
+  const double took = std::chrono::duration<double>(Clock::now() - e.started).count();
+  const std::string name = execName(s.session_id, s.exec_id);
+  if (state == exec_status_t::STATE_DONE) {
+    spdlog::info("exec {} '{}': done, {} controls ({:.1f} s of motion) from state {} to state {} in {:.2f} s", name,
+                 e.label, s.controls_total, e.end_s.back(), e.start_state_id, state_id_, took);
+  } else {
+    ++stats_.failed;
+    spdlog::info("exec {} '{}': failed: {} during control {}/{}, stopped at state {} (from state {})", name, e.label,
+                 reason, s.controls_done + 1, s.controls_total, state_id_, e.start_state_id);
+  }
+}
+
+// ---- state file ------------------------------------------------------------
+
+bool SimServer::loadStateFile() {
+  const std::string& path = config_.state_file;
+  if (path.empty()) return false;
+  std::error_code ec;
+  if (!std::filesystem::exists(path, ec)) {
+    spdlog::info("state file {}: none yet, starting from the scene", path);
+    return false;
+  }
+  auto ignore = [&](const std::string& why) {
+    spdlog::warn("state file {}: {}; ignored, starting from the scene", path, why);
+    return false;
+  };
+  nlohmann::json j;
+  try {
+    std::ifstream in(path);
+    if (!in) return ignore(fmt::format("cannot open ({})", std::strerror(errno)));
+    j = nlohmann::json::parse(in);
+  } catch (const std::exception& e) {
+    return ignore(fmt::format("not JSON ({})", e.what()));
+  }
+  try {
+    if (!j.is_object() || j.value("format", "") != kStateFormat)
+      return ignore(fmt::format("not a grtc-sim state file (format is not '{}')", kStateFormat));
+    const std::string scene_id = j.at("scene_id").get<std::string>();
+    if (scene_id != scene_.scene_id)
+      return ignore(fmt::format("scene_id {} is not this scene's {}", scene_id, scene_.scene_id));
+    const int64_t state_id = j.at("state_id").get<int64_t>();
+    if (state_id < 1 || state_id > (1LL << 50)) return ignore(fmt::format("state_id {} out of range", state_id));
+    const std::vector<double> snap = j.at("snapshot").get<std::vector<double>>();
+    if (static_cast<int>(snap.size()) != scene_.scene->snapshotSize())
+      return ignore(fmt::format("snapshot has {} numbers, the scene needs {}", snap.size(), scene_.scene->snapshotSize()));
+    for (double v : snap)
+      if (!std::isfinite(v)) return ignore("snapshot holds a non-finite number");
+    const std::string violation = j.value("violation", "");
+    std::deque<exec_status_t> recent;
+    for (const auto& r : j.value("recent_execs", nlohmann::json::array())) {
+      exec_status_t s;
+      s.session_id = r.at("session_id").get<std::string>();
+      s.exec_id = r.at("exec_id").get<std::string>();
+      s.state = r.at("state").get<int8_t>();
+      s.reason = r.at("reason").get<std::string>();
+      s.controls_done = r.at("controls_done").get<int32_t>();
+      s.controls_total = r.at("controls_total").get<int32_t>();
+      s.result_state_id = r.at("result_state_id").get<int64_t>();
+      s.header = {"state-file", 1, msg::nowUtime()};  // problemIn() checks one; publish() refills it
+      if (const std::string why = msg::problemIn(s); !why.empty()) return ignore("recent_execs: " + why);
+      recent.push_back(std::move(s));
+    }
+    // A kill during an execution: it will not be resumed; its retries and
+    // whoever waits for it learn so from a final status.
+    if (j.contains("running_exec")) {
+      const auto& r = j.at("running_exec");
+      exec_status_t s;
+      s.session_id = r.at("session_id").get<std::string>();
+      s.exec_id = r.at("exec_id").get<std::string>();
+      s.state = exec_status_t::STATE_FAILED;
+      s.reason = "interrupted";
+      s.controls_done = r.at("controls_done").get<int32_t>();
+      s.controls_total = r.at("controls_total").get<int32_t>();
+      s.result_state_id = state_id;
+      s.header = {"state-file", 1, msg::nowUtime()};
+      if (const std::string why = msg::problemIn(s); !why.empty()) return ignore("running_exec: " + why);
+      recent.push_back(s);
+      interrupted_ = s;
+    }
+    world_->restore(snap);
+    state_id_ = state_id;
+    committed_ = msg::worldStateOf(*world_, scene_.scene_id, state_id_, config_.source);
+    committed_.violation = violation;
+    recent_ = std::move(recent);
+    while (recent_.size() > config_.remembered_execs) recent_.pop_front();
+  } catch (const std::exception& e) {
+    return ignore(fmt::format("malformed ({})", e.what()));
+  }
+  spdlog::info("state file {}: resumed at state {}{}", path, state_id_,
+               committed_.violation.empty() ? "" : " (" + committed_.violation + ")");
+  if (interrupted_)
+    spdlog::warn("exec {}: interrupted by the restart after {}/{} controls; reported failed ('interrupted')",
+                 execName(interrupted_->session_id, interrupted_->exec_id), interrupted_->controls_done,
+                 interrupted_->controls_total);
+  return true;
+}
+
+void SimServer::saveStateFile(bool throw_on_error) {
+  const std::string& path = config_.state_file;
+  if (path.empty()) return;
+  nlohmann::json recent = nlohmann::json::array();
+  for (const auto& s : recent_)
+    recent.push_back({{"session_id", s.session_id},
+                      {"exec_id", s.exec_id},
+                      {"state", s.state},
+                      {"reason", s.reason},
+                      {"controls_done", s.controls_done},
+                      {"controls_total", s.controls_total},
+                      {"result_state_id", s.result_state_id}});
+  nlohmann::json j = {{"format", kStateFormat},
+                            {"scene_id", scene_.scene_id},
+                            {"scene", scene_.label},
+                            {"state_id", state_id_},
+                            {"sim_time_s", committed_.sim_time_s},
+                            {"violation", committed_.violation},
+                            {"snapshot", committed_.snapshot},
+                            {"recent_execs", recent}};
+  if (active_)
+    j["running_exec"] = {{"session_id", active_->status.session_id},
+                         {"exec_id", active_->status.exec_id},
+                         {"controls_done", active_->status.controls_done},
+                         {"controls_total", active_->status.controls_total},
+                         {"start_state_id", active_->start_state_id}};
+  const std::string text = j.dump() + "\n";
+  // Written whole to a temporary in the same directory, then renamed over
+  // the old file: a reader (or a restart after a kill) sees one or the other.
+  const std::string tmp = fmt::format("{}.tmp.{}", path, getpid());
+  std::string why;
+  if (FILE* f = std::fopen(tmp.c_str(), "wb")) {
+    const bool written = std::fwrite(text.data(), 1, text.size(), f) == text.size() && std::fflush(f) == 0 &&
+                         fsync(fileno(f)) == 0;
+    if (!written) why = fmt::format("cannot write {} ({})", tmp, std::strerror(errno));
+    if (std::fclose(f) != 0 && why.empty()) why = fmt::format("cannot write {} ({})", tmp, std::strerror(errno));
+    if (why.empty() && std::rename(tmp.c_str(), path.c_str()) != 0)
+      why = fmt::format("cannot rename {} to it ({})", tmp, std::strerror(errno));
+    if (!why.empty()) std::remove(tmp.c_str());
+  } else {
+    why = fmt::format("cannot create {} ({})", tmp, std::strerror(errno));
+  }
+  if (why.empty()) return;
+  if (throw_on_error) throw InputError(fmt::format("--state-file {}: {}", path, why));
+  if (++save_failures_ <= 5 || save_failures_ % 100 == 0)
+    spdlog::error("state file {}: {} (#{})", path, why, save_failures_);
+}
+
+}  // namespace grtc::sim_server
