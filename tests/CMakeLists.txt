@@ -91,12 +91,19 @@ grtc_cli_test(bench_run_bad_profile --stderr "^grtc-bench: --profile: unknown pr
 grtc_cli_test(bench_run_no_out 2 ${bench_cli} run)
 grtc_cli_test(bench_report_missing --stderr "^grtc-bench: .*results.jsonl: no such file" 2 ${bench_cli} report /nonexistent)
 
-# The demo's scene and seed must keep solving within the demo's budget
-# (KPIECE's tree is deterministic: a planner change can move it).
-add_test(NAME demo_scene_solves
+# KPIECE alone on a cluttered bench scene, seed 1 (about 5 s; KPIECE's tree is
+# deterministic per code version: a planner change can move it).
+add_test(NAME kpiece_scene_03_solves
   COMMAND $<TARGET_FILE:grtc-plan> --scene ${GRTC_SOURCE_DIR}/scenes/bench/scene_03.xml --planner kpiece
           --seed 1 --time-limit 60)
-set_tests_properties(demo_scene_solves PROPERTIES TIMEOUT 120)
+set_tests_properties(kpiece_scene_03_solves PROPERTIES TIMEOUT 120)
+# The demo's session (scripts/demo.sh: heuristic, scene_05, seed 1) must keep
+# succeeding; with one worker per subproblem the system plans exactly what
+# grtc-guide plans in-process, so this checks it without the processes.
+add_test(NAME demo_session_succeeds
+  COMMAND $<TARGET_FILE:grtc-guide> --scene ${GRTC_SOURCE_DIR}/scenes/bench/scene_05.xml --source heuristic
+          --seed 1 --time-limit 60 --push-time-limit 10)
+set_tests_properties(demo_session_succeeds PROPERTIES TIMEOUT 120)
 
 # grtc-guide: bad input exits 2 with one line naming the problem.
 set(guide_cli $<TARGET_FILE:grtc-guide>)
@@ -152,7 +159,7 @@ grtc_cli_test(bus_fuzz_bad_rate --stderr "^grtc-bus-fuzz: --rate must be a posit
 # The whole system as separate processes on a udpm bus of its own port per
 # test (the script adds a loopback multicast route where there is none).
 set(system_port 7761)
-foreach(mode session kill-worker fuzz)
+foreach(mode session kill-worker fuzz restart)
   add_test(NAME system_${mode}
     COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/system/lcm_system_test.sh ${mode} ${CMAKE_BINARY_DIR} ${GRTC_SOURCE_DIR} ${system_port})
   set_tests_properties(system_${mode} PROPERTIES TIMEOUT 300 RESOURCE_LOCK system_cores)
@@ -165,3 +172,8 @@ grtc_cli_test(coordinator_help 0 ${coord_cli} --help)
 grtc_cli_test(coordinator_bad_race --stderr "^grtc-coordinator: race must be 1..16" 2 ${coord_cli} --race 0 --lcm-url memq://)
 grtc_cli_test(coordinator_bad_source --stderr "^grtc-coordinator: .*source" 2 ${coord_cli} --source nope --lcm-url memq://)
 grtc_cli_test(coordinator_no_system 4 ${coord_cli} --lcm-url memq:// --wait 0.5 --log-dir ${GRTC_CLI_OUT})
+
+# The whole system in one process: state server, two workers and a coordinator
+# on one shared memq:// bus, driven from the test's loop.
+grtc_test(inprocess_system_tests system/inprocess_system_test.cc)
+target_link_libraries(inprocess_system_tests PRIVATE grtc_sim_server grtc_worker grtc_coordinator grtc_replay)

@@ -14,6 +14,7 @@
 #include "grtc/coordinator/coordinator.h"
 #include "grtc/messaging/bus.h"
 #include "grtc/planner/actions.h"
+#include "grtc/planner/plan.h"
 
 namespace {
 
@@ -27,7 +28,23 @@ struct Options {
   std::string planner = "kpiece";
   std::string lcm_url;
   bool json = false;
+  std::string plan_out;
 };
+
+// The executed plan with its re-simulated states, for grtc-scene render --plan.
+void writeExecutedPlan(const coordinator::Coordinator& coord, const planner::SessionResult& r, const Options& opt) {
+  const auto scene = coord.scene();
+  if (!scene || r.executed.controls.empty()) return;
+  sim::World world(scene);
+  const planner::Resimulation executed =
+      planner::resimulate(world, coord.startState(), r.executed, [](const sim::World& w) { return w.goalReached(); });
+  std::vector<std::string> names;
+  for (const auto& o : scene->objects()) names.push_back(o.name);
+  planner::writePlanFile(opt.plan_out,
+                         {scene->label(), "lcm:" + opt.config.source, opt.config.session.seed, r.total_time_s,
+                          scene->model()->opt.timestep},
+                         r.executed, executed.states, names);
+}
 
 nlohmann::json toJson(const planner::SessionResult& r, const coordinator::Coordinator& c, const Options& opt) {
   nlohmann::json actions = nlohmann::json::array();
@@ -82,6 +99,7 @@ int run(Options& opt) {
   }
   spdlog::info("bus: {}", bus.countsSummary());
   const planner::SessionResult r = coord.result();
+  if (!opt.plan_out.empty()) writeExecutedPlan(coord, r, opt);
   if (opt.json) {
     fmt::print("{}\n", toJson(r, coord, opt).dump());
   } else {
@@ -122,6 +140,7 @@ int main(int argc, char** argv) {
   app.add_option("--log-dir", c.log_dir, "session logs (default $GRTC_LOG_DIR or ~/.local/state/grtc/sessions)");
   app.add_option("--lcm-url", opt.lcm_url, "default $LCM_DEFAULT_URL or " + std::string(msg::kProjectUrl));
   app.add_flag("--json", opt.json, "one JSON object with the outcome on stdout");
+  app.add_option("--plan-out", opt.plan_out, "write the executed plan here (docs/plan_format.md)");
   bool no_direct = false;
   app.add_flag("--no-direct", no_direct, "sample only: do not try straight paths first (benchmarks)");
   app.callback([&] { c.session.try_direct = !no_direct; });

@@ -9,6 +9,11 @@
 #                killed with SIGKILL mid-request; the other worker takes over
 #   fuzz         the session of 'session' while 1000 malformed datagrams hit every
 #                channel: every process survives and counts them, the session succeeds
+#   restart      grtc-sim with --state-file, 2 workers, scene_03; a coordinator (RRT reach, seed 3)
+#                is killed with SIGKILL once its reach is dispatched; a second coordinator (new
+#                session) succeeds, cancelling the left-over request unless it finished first;
+#                grtc-sim is then killed with SIGKILL and restarted with the same state file: it
+#                resumes the state the second session left, a third coordinator starts from it
 set -uo pipefail
 MODE=$1 BUILD=$2 SRC=$3 PORT=$4
 export LCM_DEFAULT_URL="udpm://239.255.76.91:$PORT?ttl=0"
@@ -26,8 +31,8 @@ fail() {
 }
 "$SRC"/scripts/multicast_route.sh || fail "no multicast route"
 
-start_system() {  # scene, workers
-  "$BUILD"/simulator/grtc-sim --scene "$1" 2>"$WORK/sim.log" &
+start_system() {  # scene, workers, [more grtc-sim flags]
+  "$BUILD"/simulator/grtc-sim --scene "$1" "${@:3}" 2>"$WORK/sim.log" &
   SIM=$!
   PIDS+=("$SIM")
   WORKER_PIDS=()
@@ -98,6 +103,71 @@ case $MODE in
     [[ $status -eq 0 ]] || fail "coordinator exit $status after the worker was killed"
     grep -q "stopped answering" "$WORK/coordinator.log" || fail "the coordinator did not notice the dead worker"
     grep -q '"success":true' "$WORK/result.json" || fail "session did not succeed"
+    ;;
+  restart)
+    STATE="$WORK/sim_state.json"
+    start_system "$SRC/scenes/bench/scene_03.xml" 2 --state-file "$STATE"
+    printf '{"action":"reach"}\n' >"$WORK/reach.jsonl"
+    COORD_FLAGS=(--source "scripted:$WORK/reach.jsonl" --min-workers 2 --log-dir "$WORK" --no-direct --planner rrt
+      --seed 3 --json)
+    # (i) The first coordinator dies (SIGKILL) with its reach being planned.
+    "$BUILD"/planner/grtc-coordinator "${COORD_FLAGS[@]}" --time-limit 120 --session-id test-restart-1 \
+      >"$WORK/result-1.json" 2>"$WORK/coordinator-1.log" &
+    COORD=$!
+    PIDS+=("$COORD")
+    dispatched=""
+    for ((t = 0; t < 300; t++)); do
+      dispatched=$(grep -m1 -- "/reach/.* -> worker-" "$WORK/coordinator-1.log" || true)
+      [[ -n $dispatched ]] && break
+      sleep 0.1
+    done
+    [[ -n $dispatched ]] || fail "the first coordinator dispatched no reach request"
+    kill -KILL "$COORD" || fail "could not kill the first coordinator"
+    wait "$COORD" 2>/dev/null
+    alive "$SIM" || fail "grtc-sim died with the first coordinator"
+    for pid in "${WORKER_PIDS[@]}"; do alive "$pid" || fail "a worker died with the first coordinator"; done
+    # The second session: from the server's current state, the left-over request cancelled
+    # (or already finished by its worker, which then is free again).
+    "$BUILD"/planner/grtc-coordinator "${COORD_FLAGS[@]}" --time-limit 120 --session-id test-restart-2 \
+      >"$WORK/result-2.json" 2>"$WORK/coordinator-2.log"
+    status=$?
+    [[ $status -eq 0 ]] || fail "second coordinator exit $status"
+    grep -q '"success":true' "$WORK/result-2.json" || fail "the second session did not succeed: $(cat "$WORK/result-2.json")"
+    if grep -q "left over from session test-restart-1" "$WORK/coordinator-2.log"; then
+      echo "restart: the second coordinator cancelled the first session's reach"
+    elif grep -q "finished test-restart-1/" "$WORK"/worker-*.log; then
+      echo "restart: the first session's reach finished before the second session started"
+    else
+      fail "the first session's reach was neither cancelled by the second coordinator nor finished by a worker"
+    fi
+    grep -q "executing 'reach'" "$WORK/coordinator-2.log" || fail "the second session executed no reach"
+    # (ii) grtc-sim dies (SIGKILL) and comes back from its state file at the state it had.
+    state_id=$(grep -o '"state_id":[0-9]*' "$STATE" | head -n 1 | cut -d: -f2)
+    [[ -n $state_id && $state_id -gt 1 ]] || fail "state file $STATE holds state '${state_id}', not one after the reach"
+    kill -KILL "$SIM" || fail "could not kill grtc-sim"
+    wait "$SIM" 2>/dev/null
+    "$BUILD"/simulator/grtc-sim --scene "$SRC/scenes/bench/scene_03.xml" --state-file "$STATE" 2>"$WORK/sim-2.log" &
+    SIM=$!
+    PIDS+=("$SIM")
+    resumed=""
+    for ((t = 0; t < 100; t++)); do
+      resumed=$(grep -m1 "resumed at state" "$WORK/sim-2.log" || true)
+      [[ -n $resumed ]] && break
+      sleep 0.1
+    done
+    [[ -n $resumed ]] || fail "the restarted grtc-sim did not resume from $STATE"
+    grep -q "resumed at state $state_id\b" <<<"$resumed" || fail "restarted grtc-sim: '$resumed', expected state $state_id"
+    alive "$SIM" || fail "the restarted grtc-sim died"
+    for pid in "${WORKER_PIDS[@]}"; do alive "$pid" || fail "a worker died when grtc-sim was restarted"; done
+    # A third session starts from what the restarted server publishes: the resumed state.
+    "$BUILD"/planner/grtc-coordinator "${COORD_FLAGS[@]}" --time-limit 30 --session-id test-restart-3 \
+      >"$WORK/result-3.json" 2>"$WORK/coordinator-3.log"
+    status=$?
+    grep -q "session test-restart-3 starts on .* from state $state_id " "$WORK/coordinator-3.log" ||
+      fail "the third session did not start from the resumed state $state_id (exit $status)"
+    [[ $status -eq 0 ]] || fail "third coordinator exit $status"
+    alive "$SIM" || fail "the restarted grtc-sim died in the third session"
+    for pid in "${WORKER_PIDS[@]}"; do alive "$pid" || fail "a worker died in the third session"; done
     ;;
   *) echo "unknown mode $MODE" >&2; exit 2 ;;
 esac

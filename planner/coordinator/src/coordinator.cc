@@ -100,6 +100,7 @@ struct Coordinator::Impl {
   planner::SessionProgress last_progress;
   std::string state = "waiting";
   Clock::time_point session_t0;
+  sim::Snapshot session_start;
   Clock::time_point last_status;
   int request_counter = 0;
   int exec_counter = 0;
@@ -583,18 +584,27 @@ void Coordinator::tick() {
       c.note(fmt::format("session {} starts on {} from state {} with {} worker(s)", c.session_id, c.scene_name,
                          c.world->state_id, c.aliveWorkers()));
       const sim::Snapshot start_state(c.world->snapshot.begin(), c.world->snapshot.end());
+      c.session_start = start_state;
       const auto scene = c.scene;
       c.session_thread = std::thread([&c, scene, start_state] {
         RemoteSolver solver(c);
         RemoteExecutor executor(c);
         planner::SessionBackends backends{&solver, &executor, [&c] { return c.stop_requested.load(); }};
-        auto on_progress = [&c](const planner::SessionProgress& p) {
+        Clock::time_point last_line = Clock::now();
+        auto on_progress = [&c, &last_line](const planner::SessionProgress& p) {
           bool publish = false;
           {
             std::lock_guard<std::mutex> lock(c.mutex);
             publish = p.phase != c.last_progress.phase || p.action_index != c.last_progress.action_index;
             c.last_progress = p;
             c.state = p.phase;
+            // Long planning shows it is alive: a line every 2 s.
+            if (p.phase_budget_s > 0 && secondsSince(last_line) >= 2.0) {
+              last_line = Clock::now();
+              c.note(fmt::format("[{:5.1f} / {:.0f} s] action {}: {} {} ({:.1f} / {:.1f} s)", p.session_elapsed_s,
+                                 p.session_budget_s, p.action_index, p.phase, p.action, p.phase_elapsed_s,
+                                 p.phase_budget_s));
+            }
           }
           if (publish) c.publishStatus();
         };
@@ -629,6 +639,14 @@ int Coordinator::exitCode() const {
 }
 const std::string& Coordinator::sessionId() const { return impl_->session_id; }
 const std::string& Coordinator::logPath() const { return impl_->log->path(); }
+std::shared_ptr<const sim::Scene> Coordinator::scene() const {
+  std::lock_guard<std::mutex> lock(impl_->mutex);
+  return impl_->scene;
+}
+sim::Snapshot Coordinator::startState() const {
+  std::lock_guard<std::mutex> lock(impl_->mutex);
+  return impl_->session_start;
+}
 planner::SessionResult Coordinator::result() const {
   std::lock_guard<std::mutex> lock(impl_->mutex);
   return impl_->result;

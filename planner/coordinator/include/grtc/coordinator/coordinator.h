@@ -59,6 +59,9 @@ class Coordinator {
   const std::string& logPath() const;
   /// Valid once finished().
   planner::SessionResult result() const;
+  /// The scene and start state of the session (null / empty before it starts).
+  std::shared_ptr<const sim::Scene> scene() const;
+  sim::Snapshot startState() const;
 
   struct Impl;
 

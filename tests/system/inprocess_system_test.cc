@@ -1,0 +1,291 @@
+// The whole distributed system in one process: the state server, two
+// workers and a coordinator, each on a msg::Bus of its own (its own sender
+// id) over one shared memq:// LCM, all driven from the test's one loop (memq:
+// handle() from one thread only). Checks that the distributed session finds
+// the library's plans, races on both workers, and takes console actions once.
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cstring>
+#include <filesystem>
+#include <functional>
+#include <memory>
+#include <set>
+#include <string>
+#include <vector>
+
+#include "grtc/common/errors.h"
+#include "grtc/coordinator/coordinator.h"
+#include "grtc/messaging/bus.h"
+#include "grtc/messaging/channels.h"
+#include "grtc/planner/action_source_factory.h"
+#include "grtc/planner/guided_session.h"
+#include "grtc/replay/session_replay.h"
+#include "grtc/sim/world.h"
+#include "grtc/sim_server/sim_server.h"
+#include "grtc/worker/worker.h"
+#include "grtc_msgs/action_t.hpp"
+#include "grtc_msgs/session_status_t.hpp"
+
+namespace grtc {
+namespace {
+
+namespace fs = std::filesystem;
+using Clock = std::chrono::steady_clock;
+
+const std::string kSource = GRTC_SOURCE_DIR;
+const std::string kScene = kSource + "/scenes/bench/scene_02.xml";
+const std::string kScript = "scripted:" + kSource + "/scenes/guidance/scene_02.jsonl";
+// The push of scenes/guidance/scene_02.jsonl (recorded by grtc-guide).
+constexpr const char* kPushObject = "obj_2";
+constexpr double kPushX = 1.4870942336888464;
+constexpr double kPushY = -0.14836306608744465;
+
+planner::GuidedConfig sessionConfig() {
+  planner::GuidedConfig g;
+  g.overall_time_s = 60;
+  g.pushing_time_s = 10;
+  g.seed = 1;
+  return g;
+}
+
+/// Bit-equality of two doubles (== would call -0 and 0 the same).
+bool sameBits(double a, double b) { return std::memcmp(&a, &b, sizeof a) == 0; }
+
+class InProcessSystemTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    lcm_ = msg::connect("memq://");
+    dir_ = fs::path(testing::TempDir()) /
+           ("grtc_inprocess_" + std::to_string(getpid()) + "_" +
+            ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    fs::create_directories(dir_);
+    sim_bus_ = std::make_unique<msg::Bus>(lcm_, "sim-test");
+    sim_server::SimServerConfig sim_config;
+    sim_config.scene_period_s = 0.5;  // a coordinator started later has the scene sooner
+    sim_ = std::make_unique<sim_server::SimServer>(*sim_bus_, sim_server::serveSceneFile(kScene), sim_config);
+    start_ = sim_->snapshot();
+    for (const char* id : {"worker-a", "worker-b"}) {
+      worker_buses_.push_back(std::make_unique<msg::Bus>(lcm_, id));
+      workers_.push_back(std::make_unique<worker::Worker>(*worker_buses_.back(), id));
+    }
+    test_bus_ = std::make_unique<msg::Bus>(lcm_, "test-console");
+    test_bus_->subscribe<grtc_msgs::session_status_t>(
+        msg::channel::kSessionStatus, [this](const grtc_msgs::session_status_t& s) { statuses_.push_back(s); });
+    sim_->start();
+  }
+
+  void TearDown() override {
+    // Each component before its bus, every bus before the LCM.
+    coordinator_.reset();
+    coordinator_bus_.reset();
+    workers_.clear();
+    worker_buses_.clear();
+    sim_.reset();
+    sim_bus_.reset();
+    test_bus_.reset();
+    lcm_.reset();
+    std::error_code ec;
+    if (!HasFailure()) fs::remove_all(dir_, ec);
+  }
+
+  coordinator::CoordinatorConfig coordinatorConfig(const std::string& source, const std::string& session_id) {
+    coordinator::CoordinatorConfig c;
+    c.session = sessionConfig();
+    c.source = source;
+    c.session_id = session_id;
+    c.log_dir = dir_.string();
+    c.min_workers = 2;
+    c.system_wait_s = 10;
+    return c;
+  }
+
+  void startCoordinator(coordinator::CoordinatorConfig config) {
+    coordinator_bus_ = std::make_unique<msg::Bus>(lcm_, "coordinator-test");
+    coordinator_ = std::make_unique<coordinator::Coordinator>(*coordinator_bus_, std::move(config));
+  }
+
+  /// One turn of every component: what is on the bus (the handlers of every
+  /// Bus run here), then the server's execution slice and every timer.
+  void turn() {
+    if (lcm_->handleTimeout(20) > 0)
+      for (int i = 0; i < 50 && lcm_->handleTimeout(0) > 0; ++i) {
+      }
+    sim_->poll(0);
+    for (auto& w : workers_) w->tick();
+    if (coordinator_) coordinator_->tick();
+  }
+
+  bool runUntil(const std::function<bool()>& done, double timeout_s) {
+    const auto deadline = Clock::now() + std::chrono::duration<double>(timeout_s);
+    while (!done()) {
+      if (Clock::now() > deadline) return false;
+      turn();
+    }
+    return true;
+  }
+
+  /// Runs the session to its end, then a little longer so that its last
+  /// status and cancels reach the log. False on the time-out.
+  bool runSession(double timeout_s) {
+    const bool finished = runUntil([&] { return coordinator_->finished(); }, timeout_s);
+    const auto until = Clock::now() + std::chrono::milliseconds(300);
+    runUntil([&] { return Clock::now() > until; }, 1);
+    return finished;
+  }
+
+  void expectGoalGraspedOnServer() {
+    sim::World world(sim_->scenePtr());
+    world.restore(sim_->snapshot());
+    EXPECT_TRUE(world.goalReached()) << "the state server's final state (state " << sim_->stateId()
+                                     << ") does not have the goal in the gripper";
+    EXPECT_GT(sim_->stateId(), 1);
+    EXPECT_EQ(sim_->violation(), "");
+  }
+
+  void expectLogWritten() {
+    const std::string path = coordinator_->logPath();
+    EXPECT_EQ(fs::path(path).parent_path(), dir_);
+    ASSERT_TRUE(fs::exists(path)) << path;
+    EXPECT_GT(fs::file_size(path), 0u) << path;
+  }
+
+  std::shared_ptr<lcm::LCM> lcm_;
+  fs::path dir_;
+  std::unique_ptr<msg::Bus> sim_bus_, coordinator_bus_, test_bus_;
+  std::vector<std::unique_ptr<msg::Bus>> worker_buses_;
+  std::unique_ptr<sim_server::SimServer> sim_;
+  std::vector<std::unique_ptr<worker::Worker>> workers_;
+  std::unique_ptr<coordinator::Coordinator> coordinator_;
+  sim::Snapshot start_;
+  std::vector<grtc_msgs::session_status_t> statuses_;
+};
+
+// (a) Scripted guidance, race 1: the distributed session executes exactly
+// the plans the library's in-process session finds.
+TEST_F(InProcessSystemTest, ScriptedSessionEqualsInProcessSession) {
+  startCoordinator(coordinatorConfig(kScript, "inproc-scripted"));
+  ASSERT_TRUE(runSession(45)) << "the session did not finish";
+  ASSERT_EQ(coordinator_->exitCode(), kExitOk);
+  const planner::SessionResult distributed = coordinator_->result();
+  ASSERT_TRUE(distributed.success) << distributed.failure_reason;
+  EXPECT_EQ(distributed.proposed_actions, 1);
+  EXPECT_EQ(distributed.successful_actions, 1);
+  expectGoalGraspedOnServer();
+  expectLogWritten();
+  EXPECT_EQ(sim_bus_->badMessages() + coordinator_bus_->badMessages(), 0)
+      << sim_bus_->countsSummary() << " / " << coordinator_bus_->countsSummary();
+
+  // The library, in this process, on the same scene, start, source and config.
+  auto source = planner::makeActionSource(kScript, sessionConfig().seed);
+  const planner::SessionResult library =
+      planner::runGuidedSession(sim_->scenePtr(), start_, *source, sessionConfig());
+  ASSERT_TRUE(library.success) << library.failure_reason;
+  const planner::Plan& a = distributed.executed;
+  const planner::Plan& b = library.executed;
+  ASSERT_FALSE(b.controls.empty());
+  ASSERT_EQ(a.controls.size(), b.controls.size());
+  ASSERT_EQ(a.durations_s.size(), b.durations_s.size());
+  for (size_t i = 0; i < a.controls.size(); ++i) {
+    EXPECT_TRUE(sameBits(a.controls[i].vx, b.controls[i].vx) && sameBits(a.controls[i].vy, b.controls[i].vy) &&
+                sameBits(a.controls[i].wz, b.controls[i].wz) && sameBits(a.durations_s[i], b.durations_s[i]))
+        << "control " << i << ": distributed (" << a.controls[i].vx << ", " << a.controls[i].vy << ", "
+        << a.controls[i].wz << ") for " << a.durations_s[i] << " s, library (" << b.controls[i].vx << ", "
+        << b.controls[i].vy << ", " << b.controls[i].wz << ") for " << b.durations_s[i] << " s";
+  }
+  // The state server executed what the library predicted.
+  EXPECT_EQ(sim_->snapshot(), library.final_state);
+}
+
+// (b) Race 2 with the heuristic: every subproblem goes to both workers.
+TEST_F(InProcessSystemTest, RaceTwoUsesBothWorkers) {
+  auto config = coordinatorConfig("heuristic", "inproc-race");
+  config.race = 2;
+  startCoordinator(config);
+  ASSERT_TRUE(runSession(45)) << "the session did not finish";
+  const planner::SessionResult r = coordinator_->result();
+  ASSERT_TRUE(r.success) << r.failure_reason;
+  EXPECT_EQ(coordinator_->exitCode(), kExitOk);
+  expectGoalGraspedOnServer();
+  expectLogWritten();
+
+  const replay::ReplayReport report = replay::replayLog(coordinator_->logPath());
+  std::set<std::string> addressed;
+  std::set<std::string> reach_workers;
+  for (const replay::RecordedRequest& rr : report.requests) {
+    addressed.insert(rr.request.worker_id);
+    if (rr.request.kind == grtc_msgs::plan_request_t::KIND_REACH) reach_workers.insert(rr.request.worker_id);
+  }
+  EXPECT_EQ(addressed, (std::set<std::string>{"worker-a", "worker-b"})) << report.requests.size() << " requests";
+  EXPECT_EQ(reach_workers.size(), 2u) << "the reach was not raced on both workers";
+  EXPECT_TRUE(report.outcome.seen);
+  EXPECT_EQ(report.outcome.state, "succeeded");
+  EXPECT_EQ(report.outcome.session_id, "inproc-race");
+  EXPECT_EQ(report.malformed + report.invalid, 0);
+}
+
+// (c) Actions from the console channel, each sent twice: the repeat of an
+// action_id is the same action, so the session proposes exactly one push.
+TEST_F(InProcessSystemTest, ConsoleActionsTakenOnce) {
+  startCoordinator(coordinatorConfig("console", "inproc-console"));
+  const std::string session = coordinator_->sessionId();
+  ASSERT_EQ(session, "inproc-console");
+  auto publishTwice = [&](grtc_msgs::action_t m) {
+    for (int k = 0; k < 2; ++k) {
+      grtc_msgs::action_t copy = m;
+      ASSERT_TRUE(test_bus_->publish(msg::channel::kAction, copy));
+    }
+  };
+  auto guidanceFor = [&](int action_index) {
+    return [this, action_index] {
+      for (const auto& s : statuses_)
+        if (s.state == "guidance" && s.action_index == action_index) return true;
+      return false;
+    };
+  };
+
+  // The push, once the session asks for guidance.
+  ASSERT_TRUE(runUntil(guidanceFor(0), 15)) << "the session never asked for guidance";
+  grtc_msgs::action_t push{};
+  push.session_id = session;
+  push.action_id = 1;
+  push.kind = grtc_msgs::action_t::KIND_PUSH;
+  push.object = kPushObject;
+  push.target_x = kPushX;
+  push.target_y = kPushY;
+  push.guidance_s = 0.5;
+  publishTwice(push);
+
+  // The reach, once the push is done and the session asks again.
+  ASSERT_TRUE(runUntil(guidanceFor(1), 30)) << "the session did not come back for a second action";
+  grtc_msgs::action_t reach{};
+  reach.session_id = session;
+  reach.action_id = 2;
+  reach.kind = grtc_msgs::action_t::KIND_REACH;
+  reach.object = "";
+  reach.target_x = 0;
+  reach.target_y = 0;
+  reach.guidance_s = 0.25;
+  publishTwice(reach);
+
+  ASSERT_TRUE(runSession(30)) << "the session did not finish";
+  const planner::SessionResult r = coordinator_->result();
+  ASSERT_TRUE(r.success) << r.failure_reason;
+  EXPECT_EQ(coordinator_->exitCode(), kExitOk);
+  EXPECT_EQ(r.proposed_actions, 1);
+  EXPECT_EQ(r.successful_actions, 1);
+  ASSERT_EQ(r.actions.size(), 1u);
+  EXPECT_EQ(r.actions[0].outcome.action.object, kPushObject);
+  EXPECT_TRUE(r.actions[0].outcome.success) << r.actions[0].outcome.reason;
+  expectGoalGraspedOnServer();
+  expectLogWritten();
+  ASSERT_FALSE(statuses_.empty());
+  EXPECT_EQ(statuses_.back().state, "succeeded");
+  EXPECT_EQ(statuses_.back().source, "console");
+  // Both copies arrived (different seq): the coordinator, not the bus, dropped the repeats.
+  EXPECT_EQ(coordinator_bus_->counts()[msg::channel::kAction].accepted, 4);
+}
+
+}  // namespace
+}  // namespace grtc
