@@ -156,8 +156,6 @@ class Session {
       out.failed_phase = "push", out.reason = "timeout";
       return out;
     }
-    const double radius = 0.5 * config_.target_diameter_m;
-    const GoalSpec goal = pushGoal(object, action.x, action.y, radius);
     const PlanResult push =
         solver_.solve(subproblem(SubproblemKind::kPush, index, action, approach.resim.final_state, push_budget));
     record.push_s = push.planning_time_s;
@@ -166,35 +164,35 @@ class Session {
       out.failed_phase = "push", out.reason = push.failure_reason;
       return out;
     }
-    // Execute both: one continuous re-simulation from the action's start.
-    Plan both = approach.plan;
-    append(both, push.plan);
-    const Resimulation executed = resimulate(world_, start, both, goal.reached);
-    if (!executed.ok()) {
-      out.failed_phase = "push";
-      out.reason = executed.valid ? "execute:goal_not_reached"
-                                  : fmt::format("execute:{}", sim::violationName(executed.violation));
-      return out;
-    }
-    if (!execute(start, both, executed.final_state, fmt::format("action {}: approach+push", index))) {
+    // Execute both, and the retreat, as one plan. No third simulation: each
+    // plan was verified by re-simulation, the push from the approach's
+    // re-simulated end state, and snapshots make the chain bit-exact, so the
+    // push's end state is the prediction.
+    Plan all = approach.plan;
+    append(all, push.plan);
+    sim::Snapshot predicted = push.resim.final_state;
+    appendRetreat(all, predicted);
+    if (!execute(start, all, predicted, fmt::format("action {}: approach+push", index))) {
       out.failed_phase = "push";
       out.reason = "execute:" + last_execution_failure_;
       return out;
     }
-    retreat();
     out.success = true;
     return out;
   }
 
-  // Backs off along the base's -x; kept only if every step of it is valid.
-  void retreat() {
+  // Backs off along the base's -x from `state`; kept (appended to `plan`,
+  // `state` advanced) only if every step of it is valid.
+  void appendRetreat(Plan& plan, sim::Snapshot& state) {
     if (config_.retreat_m <= 0) return;
+    world_.restore(state);
     const double speed = config_.push_bounds.linear_mps;
     const double yaw = world_.robotPose().yaw;
     const Plan back{{{-speed * std::cos(yaw), -speed * std::sin(yaw), 0.0}}, {config_.retreat_m / speed}};
-    const Resimulation r = resimulate(world_, result_.final_state, back, [](const sim::World&) { return true; });
+    const Resimulation r = resimulate(world_, state, back, [](const sim::World&) { return true; });
     if (!r.valid) return;
-    execute(result_.final_state, back, r.final_state, "retreat");
+    append(plan, back);
+    state = r.final_state;
   }
 
   // Carries out a verified plan; the session goes on from the state the
@@ -221,11 +219,22 @@ class Session {
     if (!r.success) return finish("reach:" + r.failure_reason);
     if (!execute(result_.final_state, r.plan, r.resim.final_state, "reach"))
       return finish("reach:execute:" + last_execution_failure_);
+    // Executors may run plans in the background: the goal counts once the
+    // last execution is confirmed.
+    if (!settle()) return finish("reach:execute:" + last_execution_failure_);
     result_.success = true;
     return finish("");
   }
 
+  bool settle() {
+    ExecutionOutcome done = executor_.settle();
+    if (!done.state.empty()) result_.final_state = std::move(done.state);
+    if (!done.ok) last_execution_failure_ = done.reason;
+    return done.ok;
+  }
+
   SessionResult finish(const std::string& reason) {
+    if (reason.rfind("reach:execute:", 0) != 0) settle();  // end in the state the world is really in
     result_.failure_reason = reason;
     result_.total_time_s = elapsed();
     return result_;

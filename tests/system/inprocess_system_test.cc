@@ -42,11 +42,12 @@ constexpr const char* kPushObject = "obj_2";
 constexpr double kPushX = 1.4870942336888464;
 constexpr double kPushY = -0.14836306608744465;
 
-planner::GuidedConfig sessionConfig() {
+planner::GuidedConfig sessionConfig(bool try_direct = true) {
   planner::GuidedConfig g;
   g.overall_time_s = 60;
   g.pushing_time_s = 10;
   g.seed = 1;
+  g.try_direct = try_direct;
   return g;
 }
 
@@ -144,6 +145,8 @@ class InProcessSystemTest : public ::testing::Test {
     EXPECT_EQ(sim_->violation(), "");
   }
 
+  void expectSameSessionAsLibrary(const planner::GuidedConfig& session, const std::string& id);
+
   void expectLogWritten() {
     const std::string path = coordinator_->logPath();
     EXPECT_EQ(fs::path(path).parent_path(), dir_);
@@ -164,24 +167,30 @@ class InProcessSystemTest : public ::testing::Test {
 
 // (a) Scripted guidance, race 1: the distributed session executes exactly
 // the plans the library's in-process session finds.
-TEST_F(InProcessSystemTest, ScriptedSessionEqualsInProcessSession) {
-  startCoordinator(coordinatorConfig(kScript, "inproc-scripted"));
+void InProcessSystemTest::expectSameSessionAsLibrary(const planner::GuidedConfig& session, const std::string& id) {
+  auto config = coordinatorConfig(kScript, id);
+  config.session = session;
+  startCoordinator(config);
   ASSERT_TRUE(runSession(45)) << "the session did not finish";
-  ASSERT_EQ(coordinator_->exitCode(), kExitOk);
   const planner::SessionResult distributed = coordinator_->result();
-  ASSERT_TRUE(distributed.success) << distributed.failure_reason;
+  if (session.stop_before_reach) {
+    ASSERT_TRUE(distributed.reached_reach_action) << distributed.failure_reason;
+  } else {
+    ASSERT_EQ(coordinator_->exitCode(), kExitOk);
+    ASSERT_TRUE(distributed.success) << distributed.failure_reason;
+    expectGoalGraspedOnServer();
+  }
   EXPECT_EQ(distributed.proposed_actions, 1);
   EXPECT_EQ(distributed.successful_actions, 1);
-  expectGoalGraspedOnServer();
   expectLogWritten();
   EXPECT_EQ(sim_bus_->badMessages() + coordinator_bus_->badMessages(), 0)
       << sim_bus_->countsSummary() << " / " << coordinator_bus_->countsSummary();
 
   // The library, in this process, on the same scene, start, source and config.
-  auto source = planner::makeActionSource(kScript, sessionConfig().seed);
-  const planner::SessionResult library =
-      planner::runGuidedSession(sim_->scenePtr(), start_, *source, sessionConfig());
-  ASSERT_TRUE(library.success) << library.failure_reason;
+  auto source = planner::makeActionSource(kScript, session.seed);
+  const planner::SessionResult library = planner::runGuidedSession(sim_->scenePtr(), start_, *source, session);
+  EXPECT_EQ(library.success, distributed.success) << library.failure_reason;
+  EXPECT_EQ(library.successful_actions, 1);
   const planner::Plan& a = distributed.executed;
   const planner::Plan& b = library.executed;
   ASSERT_FALSE(b.controls.empty());
@@ -196,6 +205,20 @@ TEST_F(InProcessSystemTest, ScriptedSessionEqualsInProcessSession) {
   }
   // The state server executed what the library predicted.
   EXPECT_EQ(sim_->snapshot(), library.final_state);
+  EXPECT_EQ(distributed.final_state, library.final_state);
+}
+
+TEST_F(InProcessSystemTest, ScriptedSessionEqualsInProcessSession) {
+  expectSameSessionAsLibrary(sessionConfig(), "inproc-scripted");
+}
+
+// Straight paths off, so that the approach and the push come from KPIECE's
+// sampling on the workers: still the library's plans bit for bit. (The
+// session stops at the reach: a sampled reach on this scene takes minutes.)
+TEST_F(InProcessSystemTest, SampledPushEqualsInProcessPush) {
+  planner::GuidedConfig session = sessionConfig(false);
+  session.stop_before_reach = true;
+  expectSameSessionAsLibrary(session, "inproc-sampled");
 }
 
 // (b) Race 2 with the heuristic: every subproblem goes to both workers.

@@ -135,7 +135,7 @@ case $MODE in
     grep -q '"success":true' "$WORK/result-2.json" || fail "the second session did not succeed: $(cat "$WORK/result-2.json")"
     if grep -q "left over from session test-restart-1" "$WORK/coordinator-2.log"; then
       echo "restart: the second coordinator cancelled the first session's reach"
-    elif grep -q "finished test-restart-1/" "$WORK"/worker-*.log; then
+    elif grep -h "finished test-restart-1/" "$WORK"/worker-*.log | grep -qv ": cancelled in"; then
       echo "restart: the first session's reach finished before the second session started"
     else
       fail "the first session's reach was neither cancelled by the second coordinator nor finished by a worker"
@@ -144,6 +144,8 @@ case $MODE in
     # (ii) grtc-sim dies (SIGKILL) and comes back from its state file at the state it had.
     state_id=$(grep -o '"state_id":[0-9]*' "$STATE" | head -n 1 | cut -d: -f2)
     [[ -n $state_id && $state_id -gt 1 ]] || fail "state file $STATE holds state '${state_id}', not one after the reach"
+    reached=$(grep -o "done -> state [0-9]*" "$WORK/coordinator-2.log" | tail -n 1 | awk '{print $NF}')
+    [[ $reached == "$state_id" ]] || fail "the second session ended at state '$reached', the state file holds $state_id"
     kill -KILL "$SIM" || fail "could not kill grtc-sim"
     wait "$SIM" 2>/dev/null
     "$BUILD"/simulator/grtc-sim --scene "$SRC/scenes/bench/scene_03.xml" --state-file "$STATE" 2>"$WORK/sim-2.log" &
@@ -166,6 +168,7 @@ case $MODE in
     grep -q "session test-restart-3 starts on .* from state $state_id " "$WORK/coordinator-3.log" ||
       fail "the third session did not start from the resumed state $state_id (exit $status)"
     [[ $status -eq 0 ]] || fail "third coordinator exit $status"
+    grep -q '"success":true' "$WORK/result-3.json" || fail "the third session did not succeed: $(cat "$WORK/result-3.json")"
     alive "$SIM" || fail "the restarted grtc-sim died in the third session"
     for pid in "${WORKER_PIDS[@]}"; do alive "$pid" || fail "a worker died in the third session"; done
     ;;

@@ -267,11 +267,86 @@ struct Coordinator::Impl {
 
 namespace {
 
+// ---- the coordinator's own check of every plan ----
+
+// Re-simulates each accepted worker plan here, in a thread of its own, while
+// the session goes on from the end state the worker reported; execution
+// waits for it, so no plan runs before it has re-simulated here to the very
+// state the worker reported.
+class Verifier {
+ public:
+  explicit Verifier(std::shared_ptr<const sim::Scene> scene) : world_(std::move(scene)), thread_([this] { loop(); }) {}
+  ~Verifier() {
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      stop_ = true;
+    }
+    cv_.notify_all();
+    thread_.join();
+  }
+
+  void submit(std::string label, sim::Snapshot start, planner::Plan plan, planner::WorldGoalTest goal,
+              sim::Snapshot expected) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    jobs_.push_back({std::move(label), std::move(start), std::move(plan), std::move(goal), std::move(expected)});
+    cv_.notify_all();
+  }
+
+  /// Waits for everything submitted: "" if all passed, else the first failure
+  /// since the last call ("<request>: <why>").
+  std::string waitAll() {
+    std::unique_lock<std::mutex> lock(mutex_);
+    cv_.wait(lock, [this] { return jobs_.empty() && !busy_; });
+    std::string out;
+    std::swap(out, failure_);
+    return out;
+  }
+
+ private:
+  struct Job {
+    std::string label;
+    sim::Snapshot start;
+    planner::Plan plan;
+    planner::WorldGoalTest goal;
+    sim::Snapshot expected;
+  };
+
+  void loop() {
+    std::unique_lock<std::mutex> lock(mutex_);
+    for (;;) {
+      cv_.wait(lock, [this] { return stop_ || !jobs_.empty(); });
+      if (stop_) return;
+      Job job = std::move(jobs_.front());
+      jobs_.pop_front();
+      busy_ = true;
+      lock.unlock();
+      const planner::Resimulation r = planner::resimulate(world_, job.start, job.plan, job.goal);
+      std::string why;
+      if (!r.valid) why = fmt::format("{}", sim::violationName(r.violation));
+      else if (!r.goal_reached) why = "goal_not_reached";
+      else if (r.final_state != job.expected) why = "end_state_differs_from_worker";
+      lock.lock();
+      busy_ = false;
+      if (!why.empty() && failure_.empty()) failure_ = job.label + ": " + why;
+      if (!why.empty()) spdlog::warn("re-simulation of {} failed here: {}", job.label, why);
+      cv_.notify_all();
+    }
+  }
+
+  sim::World world_;
+  std::mutex mutex_;
+  std::condition_variable cv_;
+  std::deque<Job> jobs_;
+  bool busy_ = false, stop_ = false;
+  std::string failure_;
+  std::thread thread_;
+};
+
 // ---- subproblems on workers ----
 
 class RemoteSolver : public planner::SubproblemSolver {
  public:
-  explicit RemoteSolver(Coordinator::Impl& c) : c_(c) {}
+  RemoteSolver(Coordinator::Impl& c, Verifier& verifier) : c_(c), verifier_(verifier) {}
 
   planner::PlanResult solve(const planner::Subproblem& sub) override {
     const Clock::time_point t0 = Clock::now();
@@ -323,21 +398,20 @@ class RemoteSolver : public planner::SubproblemSolver {
           last_failure = r.failure_reason;
           continue;
         }
-        // Never trust a plan blindly: re-simulate it here.
+        // Never trust a plan blindly: it is re-simulated here (Verifier)
+        // before anything executes it; meanwhile the session goes on from
+        // the end state the worker reports.
         const planner::Plan plan = msg::takePlan(r);
-        lock.unlock();
-        if (!world_ || &world_->scene() != scene.get()) world_ = std::make_unique<sim::World>(scene);
-        planner::Resimulation resim = planner::resimulate(*world_, sub.start, plan, goal->reached);
-        lock.lock();
-        if (!resim.ok()) {
-          last_failure = resim.valid ? "coordinator_verify:goal_not_reached"
-                                     : fmt::format("coordinator_verify:{}", sim::violationName(resim.violation));
-          c_.note(fmt::format("{}: rejected, re-simulation here: {}", a.request.request_id, last_failure));
+        sim::Snapshot reported(r.final_state.begin(), r.final_state.end());
+        if (reported.size() != sub.start.size()) {
+          last_failure = "bad_result:final_state_size";
           continue;
         }
+        verifier_.submit(a.request.request_id, sub.start, plan, goal->reached, reported);
         out = msg::resultOf(r);
-        out.resim = std::move(resim);
-        out.success = out.verified = true;
+        out.resim.valid = out.resim.goal_reached = true;
+        out.resim.final_state = std::move(reported);
+        out.success = true;
         out.planning_time_s = secondsSince(t0);
         c_.last_subproblem_workers = used;
         for (Attempt& other : attempts)
@@ -437,43 +511,80 @@ class RemoteSolver : public planner::SubproblemSolver {
   }
 
   Coordinator::Impl& c_;
-  std::unique_ptr<sim::World> world_;  ///< for re-simulation (session thread only)
+  Verifier& verifier_;
 };
 
 // ---- execution on the state server ----
 
 class RemoteExecutor : public planner::PlanExecutor {
  public:
-  explicit RemoteExecutor(Coordinator::Impl& c) : c_(c) {}
+  RemoteExecutor(Coordinator::Impl& c, Verifier& verifier) : c_(c), verifier_(verifier) {}
 
+  // Pipelined: a verified plan is sent and the session goes on from the
+  // predicted state while the state server runs it (its physics is the
+  // planner's, so the prediction is exact); the next call, or settle(),
+  // waits for it and checks the state the server reports. Nothing is sent
+  // before the coordinator's own re-simulation of its plans has passed.
   planner::ExecutionOutcome execute(const sim::Snapshot& start, const planner::Plan& plan,
                                     const sim::Snapshot& predicted, const std::string& label) override {
+    if (const std::string bad = verifier_.waitAll(); !bad.empty()) return {false, "coordinator_verify:" + bad, {}};
+    if (pending_) {
+      planner::ExecutionOutcome previous = waitFor(*pending_);
+      pending_.reset();
+      if (!previous.ok) return {false, "previous_execution:" + previous.reason, previous.state};
+      if (previous.state != start)  // this plan was planned from a state the world is not in
+        return {false, "previous_execution:deviated", previous.state};
+    }
     std::unique_lock<std::mutex> lock(c_.mutex);
     if (!c_.world) return {false, "no_world_state", {}};
     if (sim::Snapshot(c_.world->snapshot.begin(), c_.world->snapshot.end()) != start)
       spdlog::warn("{}: executing '{}' from a state that differs from the server's state {}", c_.session_id, label,
                    c_.world->state_id);
-    grtc_msgs::exec_request_t req;
-    req.session_id = c_.session_id;
-    req.exec_id = fmt::format("{}/e{}", c_.session_id, ++c_.exec_counter);
-    req.label = label;
-    req.start_state_id = c_.world->state_id;
-    msg::putPlan(plan, req);
-    c_.note(fmt::format("{}: executing '{}' ({} controls, {:.1f} s) from state {}", req.exec_id, label,
-                        plan.controls.size(), plan.totalDuration(), req.start_state_id));
-    c_.bus.publish(ch::kExecRequest, req);
-    const Clock::time_point t0 = Clock::now();
-    Clock::time_point last_sent = t0;
+    Pending p;
+    p.request.session_id = c_.session_id;
+    p.request.exec_id = fmt::format("{}/e{}", c_.session_id, ++c_.exec_counter);
+    p.request.label = label;
+    p.request.start_state_id = c_.world->state_id;
+    msg::putPlan(plan, p.request);
+    p.predicted = predicted;
+    p.sent = p.last_sent = Clock::now();
     // Generous: the executor may pace execution in real time.
-    const double timeout_s = 30.0 + 2.0 * plan.totalDuration();
+    p.timeout_s = 30.0 + 2.0 * plan.totalDuration();
+    c_.note(fmt::format("{}: executing '{}' ({} controls, {:.1f} s) from state {}", p.request.exec_id, label,
+                        plan.controls.size(), plan.totalDuration(), p.request.start_state_id));
+    c_.bus.publish(ch::kExecRequest, p.request);
+    pending_ = std::move(p);
+    lock.unlock();
+    if (!c_.config.pipeline_execution) return settle();
+    return {true, "", predicted};
+  }
+
+  planner::ExecutionOutcome settle() override {
+    if (!pending_) return {true, "", {}};
+    planner::ExecutionOutcome out = waitFor(*pending_);
+    pending_.reset();
+    return out;
+  }
+
+ private:
+  struct Pending {
+    grtc_msgs::exec_request_t request{};
+    sim::Snapshot predicted;
+    Clock::time_point sent, last_sent;
+    double timeout_s = 0;
+  };
+
+  planner::ExecutionOutcome waitFor(Pending& p) {
+    std::unique_lock<std::mutex> lock(c_.mutex);
+    const std::string& id = p.request.exec_id;
     for (;;) {
       if (c_.stop_requested) return {false, "cancelled", {}};
-      if (secondsSince(t0) > timeout_s) return {false, "timeout", {}};
-      const auto it = c_.exec_status.find(req.exec_id);
+      if (secondsSince(p.sent) > p.timeout_s) return {false, "timeout", {}};
+      const auto it = c_.exec_status.find(id);
       if (it == c_.exec_status.end()) {
-        if (secondsSince(last_sent) > c_.config.resend_after_s) {
-          last_sent = Clock::now();
-          c_.bus.publish(ch::kExecRequest, req);  // idempotent by exec_id
+        if (secondsSince(p.last_sent) > c_.config.resend_after_s) {
+          p.last_sent = Clock::now();
+          c_.bus.publish(ch::kExecRequest, p.request);  // idempotent by exec_id
         }
       } else if (it->second.state == exec_status_t::STATE_REFUSED) {
         return {false, "refused:" + it->second.reason, {}};
@@ -481,29 +592,29 @@ class RemoteExecutor : public planner::PlanExecutor {
         const exec_status_t status = it->second;
         // The state it left the world in.
         while (!(c_.world && c_.world->state_id >= status.result_state_id)) {
-          if (secondsSince(t0) > timeout_s) return {false, "no_state_after_execution", {}};
+          if (secondsSince(p.sent) > p.timeout_s) return {false, "no_state_after_execution", {}};
           c_.changed.wait_for(lock, std::chrono::milliseconds(100));
         }
         planner::ExecutionOutcome out;
         out.ok = status.state == exec_status_t::STATE_DONE;
         out.reason = status.reason;
         out.state.assign(c_.world->snapshot.begin(), c_.world->snapshot.end());
-        if (out.ok && out.state != predicted) {
+        if (out.ok && out.state != p.predicted) {
           double worst = 0;
-          for (size_t i = 0; i < out.state.size() && i < predicted.size(); ++i)
-            worst = std::max(worst, std::fabs(out.state[i] - predicted[i]));
-          c_.note(fmt::format("{}: executed state differs from the prediction (max |diff| {:.3g})", req.exec_id, worst));
+          for (size_t i = 0; i < out.state.size() && i < p.predicted.size(); ++i)
+            worst = std::max(worst, std::fabs(out.state[i] - p.predicted[i]));
+          c_.note(fmt::format("{}: executed state differs from the prediction (max |diff| {:.3g})", id, worst));
         }
-        c_.note(fmt::format("{}: {} -> state {}", req.exec_id, out.ok ? "done" : "failed: " + out.reason,
-                            c_.world->state_id));
+        c_.note(fmt::format("{}: {} -> state {}", id, out.ok ? "done" : "failed: " + out.reason, c_.world->state_id));
         return out;
       }
       c_.changed.wait_for(lock, std::chrono::milliseconds(100));
     }
   }
 
- private:
   Coordinator::Impl& c_;
+  Verifier& verifier_;
+  std::optional<Pending> pending_;
 };
 
 // ---- actions from the operator console ----
@@ -587,8 +698,9 @@ void Coordinator::tick() {
       c.session_start = start_state;
       const auto scene = c.scene;
       c.session_thread = std::thread([&c, scene, start_state] {
-        RemoteSolver solver(c);
-        RemoteExecutor executor(c);
+        Verifier verifier(scene);
+        RemoteSolver solver(c, verifier);
+        RemoteExecutor executor(c, verifier);
         planner::SessionBackends backends{&solver, &executor, [&c] { return c.stop_requested.load(); }};
         Clock::time_point last_line = Clock::now();
         auto on_progress = [&c, &last_line](const planner::SessionProgress& p) {

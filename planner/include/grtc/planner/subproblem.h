@@ -71,8 +71,13 @@ class PlanExecutor {
  public:
   virtual ~PlanExecutor() = default;
   /// `predicted` is the verified re-simulated end state of `plan` from `start`.
+  /// An executor may return before the plan has run (ok, state = predicted)
+  /// and report a failure at the next call or at settle().
   virtual ExecutionOutcome execute(const sim::Snapshot& start, const Plan& plan,
                                    const sim::Snapshot& predicted, const std::string& label) = 0;
+  /// Waits until everything sent has been executed: ok if all went as
+  /// predicted; state = the state the world is in (empty: unchanged).
+  virtual ExecutionOutcome settle() { return {true, "", {}}; }
 };
 
 class PredictedExecution : public PlanExecutor {

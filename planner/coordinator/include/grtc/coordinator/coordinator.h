@@ -31,6 +31,9 @@ struct CoordinatorConfig {
   double resend_after_s = 1.0;       ///< a request or execution not acknowledged is sent again
   double system_wait_s = 30.0;       ///< give up if the sim or workers do not appear
   double status_rate_hz = 2.0;
+  /// Plan the next action while the state server executes the last (its
+  /// physics is the planner's); off: wait for every execution (a real robot).
+  bool pipeline_execution = true;
   bool verbose = true;               ///< one stderr line per dispatch/result/execution
 };
 

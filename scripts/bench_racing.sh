@@ -1,0 +1,62 @@
+#!/usr/bin/env bash
+# Racing: the time to the first exact, verified solution of one push
+# subproblem, planned by RRT (sampling only, no straight paths) on one worker
+# against two workers racing different seeds (grtc-coordinator --race 2).
+# Both settings run on the same system (sim + 2 workers), seed by seed, one
+# after the other. The push is the first action of the recorded guidance for
+# scenes/bench/scene_02.xml; the session stops after it (no reach).
+#   scripts/bench_racing.sh [--seeds N] [--push-time-limit S] [--port P]
+# Prints one line per seed and the medians (for BENCHMARKS.md).
+set -euo pipefail
+cd "$(dirname "$0")/.."
+BIN=${GRTC_BUILD_DIR:-build}
+SEEDS=15
+PUSH_LIMIT=30
+PORT=7751
+SCENE=scenes/bench/scene_02.xml
+while (($#)); do
+  case "$1" in
+    --seeds) SEEDS=$2; shift 2 ;;
+    --push-time-limit) PUSH_LIMIT=$2; shift 2 ;;
+    --port) PORT=$2; shift 2 ;;
+    *) echo "bench_racing.sh: unknown option '$1'" >&2; exit 2 ;;
+  esac
+done
+export LCM_DEFAULT_URL="udpm://239.255.76.91:$PORT?ttl=0"
+scripts/multicast_route.sh
+WORK=$(mktemp -d)
+grep -m1 '"push"' scenes/guidance/scene_02.jsonl >"$WORK/push.jsonl"
+field() { sed -E "s/.*\"$1\":([-0-9.e+]+|true|false).*/\1/" <<<"$2"; }
+
+run_session() {  # race seed -> "push_s ok"
+  "$BIN"/simulator/grtc-sim --scene "$SCENE" 2>/dev/null &
+  local sim=$!
+  "$BIN"/planner/grtc-worker 2>/dev/null &
+  local w1=$!
+  "$BIN"/planner/grtc-worker 2>/dev/null &
+  local w2=$!
+  local out
+  out=$("$BIN"/planner/grtc-coordinator --source "scripted:$WORK/push.jsonl" --planner rrt --no-direct \
+    --race "$1" --seed "$2" --min-workers 2 --time-limit 120 --push-time-limit "$PUSH_LIMIT" \
+    --log-dir "$WORK" --json 2>/dev/null || true)
+  kill -TERM "$sim" "$w1" "$w2"; wait "$sim" "$w1" "$w2" 2>/dev/null || true
+  # The first (only) action: push_s is the time to the push's accepted plan.
+  local action=${out#*\"actions\":[}
+  echo "$(field push_s "$action") $(field success "$action")"
+}
+
+printf "%4s %12s %6s %12s %6s\n" seed one_worker_s ok two_racing_s ok
+one=() two=()
+for ((seed = 1; seed <= SEEDS; seed++)); do
+  read -r t1 ok1 <<<"$(run_session 1 "$seed")"
+  read -r t2 ok2 <<<"$(run_session 2 "$seed")"
+  # A push not solved in time counts as the whole budget (a lower bound).
+  [[ $ok1 == true ]] || t1=$PUSH_LIMIT
+  [[ $ok2 == true ]] || t2=$PUSH_LIMIT
+  printf "%4d %12.2f %6s %12.2f %6s\n" "$seed" "$t1" "$ok1" "$t2" "$ok2"
+  one+=("$t1") two+=("$t2")
+done
+median() { printf "%s\n" "$@" | sort -g | awk '{ a[NR] = $1 } END { print (NR % 2) ? a[(NR + 1) / 2] : (a[NR / 2] + a[NR / 2 + 1]) / 2 }'; }
+m1=$(median "${one[@]}") m2=$(median "${two[@]}")
+awk -v a="$m1" -v b="$m2" 'BEGIN { printf "median time to the first exact push plan: 1 worker %.2f s, 2 racing %.2f s, ratio %.2f\n", a, b, b / a }'
+rm -rf "$WORK"
