@@ -73,6 +73,7 @@ struct Coordinator::Impl {
 
   mutable std::mutex mutex;
   std::condition_variable changed;
+  std::mutex status_order;  ///< taken by publishStatus() only, never while holding `mutex`
 
   // From the state server.
   std::shared_ptr<const sim::Scene> scene;
@@ -232,6 +233,9 @@ struct Coordinator::Impl {
   // ---- status (any thread) ----
 
   void publishStatus() {
+    // Built and published under one lock: a periodic status built before the
+    // final one cannot be published after it (the last status is the outcome).
+    std::lock_guard<std::mutex> order(status_order);
     grtc_msgs::session_status_t s;
     {
       std::lock_guard<std::mutex> lock(mutex);
