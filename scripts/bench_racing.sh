@@ -1,10 +1,13 @@
 #!/usr/bin/env bash
-# Racing: the time to the first exact, verified solution of one push
-# subproblem, planned by RRT (sampling only, no straight paths) on one worker
-# against two workers racing different seeds (grtc-coordinator --race 2).
-# Both settings run on the same system (sim + 2 workers), seed by seed, one
-# after the other. The push is the first action of the recorded guidance for
-# scenes/bench/scene_02.xml; the session stops after it (no reach).
+# Racing: the time to the first exact, verified solution of the push
+# subproblem of one high-level action, planned by RRT (sampling only, no
+# straight paths) on one worker against two workers racing different seeds
+# (grtc-coordinator --race 2). Both settings run on the same system (sim + 2
+# workers), seed by seed, one after the other. The action is the first of the
+# recorded guidance for scenes/bench/scene_02.xml; its approach is sampled too
+# (and raced), so each seed pushes from the approach state its approach found;
+# a session whose approach failed has no push and is left out of the medians.
+# The session stops after the push (no reach).
 #   scripts/bench_racing.sh [--seeds N] [--push-time-limit S] [--port P]
 # Prints one line per seed and the medians (for BENCHMARKS.md).
 set -euo pipefail
@@ -28,7 +31,7 @@ WORK=$(mktemp -d)
 grep -m1 '"push"' scenes/guidance/scene_02.jsonl >"$WORK/push.jsonl"
 field() { sed -E "s/.*\"$1\":([-0-9.e+]+|true|false).*/\1/" <<<"$2"; }
 
-run_session() {  # race seed -> "push_s ok"
+run_session() {  # race seed -> "approach_s push_s ok failed_phase"
   "$BIN"/simulator/grtc-sim --scene "$SCENE" 2>/dev/null &
   local sim=$!
   "$BIN"/planner/grtc-worker 2>/dev/null &
@@ -42,21 +45,23 @@ run_session() {  # race seed -> "push_s ok"
   kill -TERM "$sim" "$w1" "$w2"; wait "$sim" "$w1" "$w2" 2>/dev/null || true
   # The first (only) action: push_s is the time to the push's accepted plan.
   local action=${out#*\"actions\":[}
-  echo "$(field push_s "$action") $(field success "$action")"
+  action=${action%%\}*}
+  local phase=${action#*\"failed_phase\":\"}
+  phase=${phase%%\"*}
+  echo "$(field approach_s "$action") $(field push_s "$action") $(field success "$action") ${phase:-none}"
 }
 
-printf "%4s %12s %6s %12s %6s\n" seed one_worker_s ok two_racing_s ok
+printf "%4s %10s %10s %6s %10s %10s %6s\n" seed 1:approach 1:push ok 2:approach 2:push ok
 one=() two=()
 for ((seed = 1; seed <= SEEDS; seed++)); do
-  read -r t1 ok1 <<<"$(run_session 1 "$seed")"
-  read -r t2 ok2 <<<"$(run_session 2 "$seed")"
+  read -r a1 t1 ok1 ph1 <<<"$(run_session 1 "$seed")"
+  read -r a2 t2 ok2 ph2 <<<"$(run_session 2 "$seed")"
+  printf "%4d %10.2f %10.2f %6s %10.2f %10.2f %6s\n" "$seed" "$a1" "$t1" "${ok1}/$ph1" "$a2" "$t2" "${ok2}/$ph2"
   # A push not solved in time counts as the whole budget (a lower bound).
-  [[ $ok1 == true ]] || t1=$PUSH_LIMIT
-  [[ $ok2 == true ]] || t2=$PUSH_LIMIT
-  printf "%4d %12.2f %6s %12.2f %6s\n" "$seed" "$t1" "$ok1" "$t2" "$ok2"
-  one+=("$t1") two+=("$t2")
+  if [[ $ph1 != approach ]]; then [[ $ok1 == true ]] || t1=$PUSH_LIMIT; one+=("$t1"); fi
+  if [[ $ph2 != approach ]]; then [[ $ok2 == true ]] || t2=$PUSH_LIMIT; two+=("$t2"); fi
 done
 median() { printf "%s\n" "$@" | sort -g | awk '{ a[NR] = $1 } END { print (NR % 2) ? a[(NR + 1) / 2] : (a[NR / 2] + a[NR / 2 + 1]) / 2 }'; }
 m1=$(median "${one[@]}") m2=$(median "${two[@]}")
-awk -v a="$m1" -v b="$m2" 'BEGIN { printf "median time to the first exact push plan: 1 worker %.2f s, 2 racing %.2f s, ratio %.2f\n", a, b, b / a }'
+awk -v a="$m1" -v b="$m2" -v n1="${#one[@]}" -v n2="${#two[@]}" 'BEGIN { printf "median time to the first exact push plan: 1 worker %.2f s (%d pushes), 2 racing %.2f s (%d pushes), ratio %.2f\n", a, n1, b, n2, b / a }'
 rm -rf "$WORK"

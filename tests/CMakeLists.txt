@@ -177,3 +177,5 @@ grtc_cli_test(coordinator_no_system 4 ${coord_cli} --lcm-url memq:// --wait 0.5 
 # on one shared memq:// bus, driven from the test's loop.
 grtc_test(inprocess_system_tests system/inprocess_system_test.cc)
 target_link_libraries(inprocess_system_tests PRIVATE grtc_sim_server grtc_worker grtc_coordinator grtc_replay)
+grtc_cli_test(coordinator_bad_sample_only --stderr "^grtc-coordinator: .*unknown phase 'grasp'" 2
+  ${coord_cli} --sample-only push,grasp --lcm-url memq://)

@@ -143,6 +143,16 @@ int main(int argc, char** argv) {
   app.add_option("--plan-out", opt.plan_out, "write the executed plan here (docs/plan_format.md)");
   bool no_direct = false;
   app.add_flag("--no-direct", no_direct, "sample only: do not try straight paths first (benchmarks)");
-  app.callback([&] { c.session.try_direct = !no_direct; });
+  std::vector<std::string> sample_only;
+  app.add_option("--sample-only", sample_only, "phases that skip straight paths: approach, push, reach (benchmarks)")
+      ->delimiter(',');
+  app.callback([&] {
+    c.session.try_direct = !no_direct;
+    for (const std::string& phase : sample_only) {
+      const auto kind = planner::parseSubproblemKind(phase);
+      if (!kind) throw CLI::ValidationError("--sample-only", "unknown phase '" + phase + "' (approach, push, reach)");
+      c.session.sample_only.insert(*kind);
+    }
+  });
   return runTool("grtc-coordinator", app, argc, argv, [&] { return run(opt); });
 }

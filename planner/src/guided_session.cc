@@ -100,6 +100,7 @@ class Session {
                                reach ? config_.reach_bounds : config_.push_bounds, bias,
                                reach ? "reach the goal" : describe(action));
     sub.config.seed = subproblemSeed(config_.seed, index, kind);
+    sub.config.try_direct = config_.try_direct && !config_.sample_only.count(kind);
     return sub;
   }
 

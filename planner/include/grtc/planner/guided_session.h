@@ -13,6 +13,7 @@
 #include <functional>
 #include <map>
 #include <memory>
+#include <set>
 #include <string>
 #include <vector>
 
@@ -43,6 +44,9 @@ struct GuidedConfig {
   bool stop_before_reach = false;    ///< end when the source says "reach" (scripted benchmarks)
   /// Try each problem's straight paths before sampling (RtcConfig::try_direct).
   bool try_direct = true;
+  /// Phases that skip straight paths even when try_direct is on (benchmarks
+  /// that time the sampling planner on one kind of subproblem).
+  std::set<SubproblemKind> sample_only;
 };
 
 /// What a session is doing, for live displays.
