@@ -49,9 +49,11 @@ case $MODE in
   session | fuzz)
     start_system "$SRC/scenes/bench/scene_02.xml" 2
     if [[ $MODE == fuzz ]]; then
-      # Start the flood once the session runs; it lasts the whole session.
-      ( sleep 1; "$BUILD"/messaging/grtc-bus-fuzz --count 1000 --seed 7 --rate 400 >"$WORK/fuzz.out" 2>"$WORK/fuzz.log" ) &
-      PIDS+=($!)
+      # The flood (1000 datagrams at 100/s: 10 s) starts with the coordinator
+      # and outlasts the whole session (about 1 s, start-up included).
+      "$BUILD"/messaging/grtc-bus-fuzz --count 1000 --seed 7 --rate 100 >"$WORK/fuzz.out" 2>"$WORK/fuzz.log" &
+      FUZZ=$!
+      PIDS+=("$FUZZ")
     fi
     "$BUILD"/planner/grtc-coordinator --source "scripted:$SRC/scenes/guidance/scene_02.jsonl" --min-workers 2 \
       --time-limit 60 --push-time-limit 10 --log-dir "$WORK" --session-id "test-$MODE" --json \
@@ -62,7 +64,8 @@ case $MODE in
     LOG="$WORK/test-$MODE.lcmlog"
     [[ -s $LOG ]] || fail "no session log $LOG"
     if [[ $MODE == fuzz ]]; then
-      wait "${PIDS[-1]}"
+      alive "$FUZZ" || fail "the flood ended before the session did: it did not cover the session"
+      wait "$FUZZ" || fail "grtc-bus-fuzz failed"
       alive "$SIM" || fail "grtc-sim died"
       for pid in "${WORKER_PIDS[@]}"; do alive "$pid" || fail "a worker died"; done
       cleanup
@@ -72,8 +75,10 @@ case $MODE in
       grep -q "malformed" "$WORK/coordinator.log" || fail "the coordinator counted no malformed message"
     fi
     # The final state: the goal in the gripper, as the state server published it.
-    "$BUILD"/planner/grtc-replay "$LOG" >"$WORK/replay.txt" 2>"$WORK/replay.log" || fail "grtc-replay failed"
-    grep -qi "succeeded" "$WORK/replay.txt" || fail "replay does not show a succeeded session"
+    "$BUILD"/planner/grtc-replay "$LOG" --json >"$WORK/replay.json" 2>"$WORK/replay.log" || fail "grtc-replay failed"
+    grep -q '"state":"succeeded"' "$WORK/replay.json" || fail "the log's last session status is not 'succeeded'"
+    grep -q '"final_world":{"goal_grasped":true' "$WORK/replay.json" ||
+      fail "the state server's last world state does not have the goal in the gripper"
     "$BUILD"/planner/grtc-replay "$LOG" --replan >"$WORK/replan.txt" 2>"$WORK/replan.log" ||
       fail "grtc-replay --replan: $(tail -n 5 "$WORK/replan.txt")"
     ;;

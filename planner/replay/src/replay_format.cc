@@ -55,6 +55,10 @@ std::string summaryLine(const ReplayReport& r) {
   if (r.outcome.seen)
     out += fmt::format("; outcome: {}{}", r.outcome.state,
                        r.outcome.failure_reason.empty() ? "" : " (" + r.outcome.failure_reason + ")");
+  if (r.final_world.seen)
+    out += fmt::format("; final world state {}: goal {}{}", r.final_world.state_id,
+                       r.final_world.goal_grasped ? "in the gripper" : "not in the gripper",
+                       r.final_world.violation.empty() ? "" : ", " + r.final_world.violation);
   if (r.replan_requested)
     out += fmt::format("; replanned {}: {} reproduced, {} differ, {} not replanned",
                        r.count(ReplanStatus::kReproduced) + r.count(ReplanStatus::kDiffers),
@@ -103,6 +107,10 @@ nlohmann::json summaryJson(const ReplayReport& r) {
             {"outcome", nullptr},
             {"replan", nullptr},
             {"exit_code", r.exitCode()}};
+  if (r.final_world.seen)
+    j["final_world"] = {{"state_id", r.final_world.state_id},
+                        {"goal_grasped", r.final_world.goal_grasped},
+                        {"violation", r.final_world.violation}};
   if (r.outcome.seen) {
     const SessionOutcome& o = r.outcome;
     j["outcome"] = {{"session_id", o.session_id},     {"scene_id", o.scene_id},

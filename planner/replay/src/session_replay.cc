@@ -70,7 +70,7 @@ class Reader {
  public:
   explicit Reader(ReplayReport& report) : r_(report) {
     add<grtc_msgs::scene_t>(ch::kScene, &Reader::onScene);
-    add<grtc_msgs::world_state_t>(ch::kWorldState, nullptr);
+    add<grtc_msgs::world_state_t>(ch::kWorldState, &Reader::onWorldState);
     add<grtc_msgs::action_t>(ch::kAction, &Reader::onAction);
     add<grtc_msgs::action_t>(ch::kSuggestion, &Reader::onAction);
     add<grtc_msgs::plan_request_t>(ch::kPlanRequest, &Reader::onRequest);
@@ -133,6 +133,12 @@ class Reader {
     std::string type;
     std::function<void(Reader&, const lcm::LogEvent&, ChannelStats&, double)> decode;
   };
+
+  void onWorldState(const grtc_msgs::world_state_t& m, const std::string&, double t) {
+    FinalWorldState& w = r_.final_world;
+    if (w.seen && m.state_id < w.state_id) return;  // a late copy of an older state
+    w = {true, m.state_id, m.goal_grasped != 0, m.violation, t};
+  }
 
   template <class T>
   void add(const char* channel, void (Reader::*handler)(const T&, const std::string& channel, double t)) {

@@ -103,8 +103,18 @@ struct SessionOutcome {
   bool finished() const { return state == "succeeded" || state == "failed"; }
 };
 
+/// The last world state the state server published in the log.
+struct FinalWorldState {
+  bool seen = false;
+  long long state_id = 0;
+  bool goal_grasped = false;
+  std::string violation;  ///< "" when valid
+  double t_s = 0.0;
+};
+
 struct ReplayReport {
   std::string path;
+  FinalWorldState final_world;
   long long events = 0;  ///< every event read
   long long accepted = 0, malformed = 0, invalid = 0, duplicate = 0, unknown_channel = 0;
   double duration_s = 0.0;  ///< first to last event
