@@ -12,6 +12,7 @@ add_library(grtc_planner
   src/push_problem.cc
   src/subproblem.cc
   src/guided_session.cc
+  src/session_report.cc
   src/plan.cc
   src/rtc_planner.cc)
 target_include_directories(grtc_planner PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)

@@ -14,7 +14,7 @@
 #include "grtc/coordinator/coordinator.h"
 #include "grtc/messaging/bus.h"
 #include "grtc/planner/actions.h"
-#include "grtc/planner/plan.h"
+#include "grtc/planner/session_report.h"
 
 namespace {
 
@@ -31,30 +31,7 @@ struct Options {
   std::string plan_out;
 };
 
-// The executed plan with its re-simulated states, for grtc-scene render --plan.
-void writeExecutedPlan(const coordinator::Coordinator& coord, const planner::SessionResult& r, const Options& opt) {
-  const auto scene = coord.scene();
-  if (!scene || r.executed.controls.empty()) return;
-  sim::World world(scene);
-  const planner::Resimulation executed =
-      planner::resimulate(world, coord.startState(), r.executed, [](const sim::World& w) { return w.goalReached(); });
-  std::vector<std::string> names;
-  for (const auto& o : scene->objects()) names.push_back(o.name);
-  planner::writePlanFile(opt.plan_out,
-                         {scene->label(), "lcm:" + opt.config.source, opt.config.session.seed, r.total_time_s,
-                          scene->model()->opt.timestep},
-                         r.executed, executed.states, names);
-}
-
 nlohmann::json toJson(const planner::SessionResult& r, const coordinator::Coordinator& c, const Options& opt) {
-  nlohmann::json actions = nlohmann::json::array();
-  for (const planner::ActionRecord& a : r.actions)
-    actions.push_back({{"action", planner::describe(a.outcome.action)},
-                       {"success", a.outcome.success},
-                       {"failed_phase", a.outcome.failed_phase},
-                       {"reason", a.outcome.reason},
-                       {"approach_s", a.approach_s},
-                       {"push_s", a.push_s}});
   return {{"success", r.success},
           {"session_id", c.sessionId()},
           {"log", c.logPath()},
@@ -68,7 +45,7 @@ nlohmann::json toJson(const planner::SessionResult& r, const coordinator::Coordi
           {"proposed_actions", r.proposed_actions},
           {"successful_actions", r.successful_actions},
           {"failure_reason", r.failure_reason.empty() ? nullptr : nlohmann::json(r.failure_reason)},
-          {"actions", actions}};
+          {"actions", planner::actionsJson(r)}};
 }
 
 int run(Options& opt) {
@@ -99,19 +76,13 @@ int run(Options& opt) {
   }
   spdlog::info("bus: {}", bus.countsSummary());
   const planner::SessionResult r = coord.result();
-  if (!opt.plan_out.empty()) writeExecutedPlan(coord, r, opt);
+  if (!opt.plan_out.empty())
+    planner::writeExecutedPlan(opt.plan_out, coord.scene(), coord.startState(), r, "lcm:" + opt.config.source,
+                               opt.config.session.seed);
   if (opt.json) {
     fmt::print("{}\n", toJson(r, coord, opt).dump());
   } else {
-    for (const planner::ActionRecord& a : r.actions)
-      fmt::print("  {:<34} {}\n", planner::describe(a.outcome.action),
-                 a.outcome.success ? fmt::format("ok ({:.1f} s)", a.approach_s + a.push_s)
-                                   : fmt::format("failed in {}: {}", a.outcome.failed_phase, a.outcome.reason));
-    fmt::print("session {}: {}: {:.1f} s in all ({:.1f} s guidance, {:.1f} s actions, {:.1f} s reach), {} of {} "
-               "actions succeeded; log {}\n",
-               coord.sessionId(), r.success ? "success" : "no plan (" + r.failure_reason + ")", r.total_time_s,
-               r.guidance_time_s, r.action_planning_time_s, r.reach_time_s, r.successful_actions, r.proposed_actions,
-               coord.logPath());
+    fmt::print("{}; session {}, log {}\n", planner::sessionText(r), coord.sessionId(), coord.logPath());
   }
   return coord.exitCode();
 }

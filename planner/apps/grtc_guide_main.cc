@@ -13,6 +13,7 @@
 #include "grtc/planner/action_source_factory.h"
 #include "grtc/planner/guided_session.h"
 #include "grtc/planner/scripted_source.h"
+#include "grtc/planner/session_report.h"
 
 namespace {
 
@@ -31,15 +32,6 @@ struct Options {
 };
 
 nlohmann::json toJson(const planner::SessionResult& r, const Options& opt) {
-  nlohmann::json actions = nlohmann::json::array();
-  for (const planner::ActionRecord& a : r.actions)
-    actions.push_back({{"action", planner::describe(a.outcome.action)},
-                       {"success", a.outcome.success},
-                       {"failed_phase", a.outcome.failed_phase},
-                       {"reason", a.outcome.reason},
-                       {"guidance_s", a.guidance_s},
-                       {"approach_s", a.approach_s},
-                       {"push_s", a.push_s}});
   return {{"success", r.success},
           {"scene", opt.scene},
           {"source", opt.source},
@@ -55,7 +47,7 @@ nlohmann::json toJson(const planner::SessionResult& r, const Options& opt) {
           {"successful_actions", r.successful_actions},
           {"failure_reason", r.failure_reason.empty() ? nullptr : nlohmann::json(r.failure_reason)},
           {"failures", r.failures},
-          {"actions", actions},
+          {"actions", planner::actionsJson(r)},
           {"num_controls", r.executed.controls.size()}};
 }
 
@@ -87,17 +79,7 @@ int run(const Options& opt) {
   const planner::SessionResult r = planner::runGuidedSession(scene, start, *source, config, progress);
   if (tty) fmt::print(stderr, "\n");
 
-  // The executed part is written even when the reach failed: it shows where the
-  // session left the world.
-  if (!opt.plan_out.empty() && !r.executed.controls.empty()) {
-    const planner::Resimulation executed =
-        planner::resimulate(world, start, r.executed, [](const sim::World& w) { return w.goalReached(); });
-    std::vector<std::string> names;
-    for (const auto& o : scene->objects()) names.push_back(o.name);
-    planner::writePlanFile(opt.plan_out,
-                           {opt.scene, "guided:" + opt.source, opt.seed, r.total_time_s, scene->model()->opt.timestep},
-                           r.executed, executed.states, names);
-  }
+  if (!opt.plan_out.empty()) planner::writeExecutedPlan(opt.plan_out, scene, start, r, "guided:" + opt.source, opt.seed);
   if (!opt.actions_out.empty()) {
     // The pushes that worked, then the reach: guidance to replay with
     // --source scripted:FILE or grtc-bench's grtc-scripted approach.
@@ -114,14 +96,7 @@ int run(const Options& opt) {
   if (opt.json) {
     fmt::print("{}\n", toJson(r, opt).dump());
   } else {
-    for (const planner::ActionRecord& a : r.actions)
-      fmt::print("  {:<34} {}\n", planner::describe(a.outcome.action),
-                 a.outcome.success ? fmt::format("ok ({:.1f} s)", a.approach_s + a.push_s)
-                                   : fmt::format("failed in {}: {}", a.outcome.failed_phase, a.outcome.reason));
-    fmt::print("{}: {:.1f} s in all ({:.1f} s guidance, {:.1f} s actions, {:.1f} s reach), {} of {} actions "
-               "succeeded{}\n",
-               r.success ? "success" : "no plan (" + r.failure_reason + ")", r.total_time_s, r.guidance_time_s,
-               r.action_planning_time_s, r.reach_time_s, r.successful_actions, r.proposed_actions,
+    fmt::print("{}{}\n", planner::sessionText(r),
                opt.plan_out.empty() || r.executed.controls.empty() ? "" : ", executed plan written to " + opt.plan_out);
   }
   return r.success ? kExitOk : kExitNoSolution;
