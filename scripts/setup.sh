@@ -8,7 +8,7 @@ PACKAGES=(
   build-essential cmake pkg-config
   libmujoco-dev libompl-dev liblcm-dev liblcm-bin libeigen3-dev
   libgtest-dev libcli11-dev nlohmann-json3-dev libfmt-dev libspdlog-dev
-  libcairo2-dev iproute2
+  libcairo2-dev iproute2 libncurses-dev tmux
 )
 
 missing=()
