@@ -74,6 +74,8 @@ class InProcessSystemTest : public ::testing::Test {
     test_bus_ = std::make_unique<msg::Bus>(lcm_, "test-console");
     test_bus_->subscribe<grtc_msgs::session_status_t>(
         msg::channel::kSessionStatus, [this](const grtc_msgs::session_status_t& s) { statuses_.push_back(s); });
+    test_bus_->subscribe<grtc_msgs::action_t>(
+        msg::channel::kSuggestion, [this](const grtc_msgs::action_t& a) { suggestions_.push_back(a); });
     sim_->start();
   }
 
@@ -163,6 +165,7 @@ class InProcessSystemTest : public ::testing::Test {
   std::unique_ptr<coordinator::Coordinator> coordinator_;
   sim::Snapshot start_;
   std::vector<grtc_msgs::session_status_t> statuses_;
+  std::vector<grtc_msgs::action_t> suggestions_;
 };
 
 // (a) Scripted guidance, race 1: the distributed session executes exactly
@@ -308,6 +311,50 @@ TEST_F(InProcessSystemTest, ConsoleActionsTakenOnce) {
   EXPECT_EQ(statuses_.back().source, "console");
   // Both copies arrived (different seq): the coordinator, not the bus, dropped the repeats.
   EXPECT_EQ(coordinator_bus_->counts()[msg::channel::kAction].accepted, 4);
+}
+
+// Mixed initiative and the operator's cancel: the heuristic's suggestion is
+// published while the session waits for the operator; accepting it (sending
+// it back as the action) works; a cancel ("*") stops the subproblem being
+// planned, the action fails as cancelled and the session asks again.
+// (The session is then stopped: the scene needs that push before a reach.)
+TEST_F(InProcessSystemTest, ConsoleSuggestionAcceptedAndCancel) {
+  coordinator::CoordinatorConfig config = coordinatorConfig("console", "inproc-suggest");
+  config.session.sample_only = {planner::SubproblemKind::kPush};  // a push that takes a while
+  config.session.planner = planner::PlannerKind::kKpiece;
+  startCoordinator(config);
+  const std::string session = coordinator_->sessionId();
+  ASSERT_TRUE(runUntil([this] { return !suggestions_.empty(); }, 15)) << "no suggestion was published";
+  grtc_msgs::action_t accepted = suggestions_.back();
+  EXPECT_EQ(accepted.session_id, session);
+  ASSERT_EQ(accepted.kind, grtc_msgs::action_t::KIND_PUSH) << "scene_02's first suggestion is a push";
+  accepted.action_id = 1;
+  ASSERT_TRUE(test_bus_->publish(msg::channel::kAction, accepted));
+
+  // Cancel once the push is being planned.
+  ASSERT_TRUE(runUntil([this] {
+    return !statuses_.empty() && statuses_.back().state == "push";
+  }, 20)) << "the push was never planned";
+  grtc_msgs::plan_cancel_t cancel{};
+  cancel.session_id = session;
+  cancel.request_id = "*";
+  cancel.worker_id = "";
+  cancel.reason = "operator";
+  ASSERT_TRUE(test_bus_->publish(msg::channel::kPlanCancel, cancel));
+  const size_t before = suggestions_.size();
+  ASSERT_TRUE(runUntil([&] { return suggestions_.size() > before; }, 10))
+      << "the session did not come back for another action after the cancel";
+
+  // Enough: end the session (scene_02 needs that push before a reach can work).
+  coordinator_->stop();
+  ASSERT_TRUE(runSession(15)) << "the session did not stop";
+  const planner::SessionResult r = coordinator_->result();
+  EXPECT_EQ(r.failure_reason, "cancelled");
+  ASSERT_EQ(r.actions.size(), 1u);
+  EXPECT_FALSE(r.actions[0].outcome.success);
+  EXPECT_EQ(r.actions[0].outcome.failed_phase, "push");
+  EXPECT_EQ(r.actions[0].outcome.reason, "cancelled");
+  EXPECT_EQ(r.actions[0].outcome.action.object, accepted.object);
 }
 
 }  // namespace

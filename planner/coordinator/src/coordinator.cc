@@ -93,6 +93,7 @@ struct Coordinator::Impl {
 
   // Session.
   std::atomic<bool> stop_requested{false};
+  bool cancel_action = false;  ///< the operator cancelled the subproblem in progress
   std::atomic<bool> finished{false};
   bool started = false;
   int exit_code = kExitNoSolution;
@@ -215,6 +216,16 @@ struct Coordinator::Impl {
     if (m.session_id != session_id) return;
     std::lock_guard<std::mutex> lock(mutex);
     exec_status[m.exec_id] = m;
+    changed.notify_all();
+  }
+
+  // The operator's cancel (request_id "*" for this session): the subproblem
+  // being planned stops, the action fails as "cancelled", the next is asked for.
+  void onCancel(const grtc_msgs::plan_cancel_t& m) {
+    if (m.header.sender_id == bus.senderId() || m.request_id != "*" || m.session_id != session_id) return;
+    std::lock_guard<std::mutex> lock(mutex);
+    cancel_action = true;
+    note(fmt::format("cancel from {}: {}", m.header.sender_id, m.reason));
     changed.notify_all();
   }
 
@@ -382,8 +393,9 @@ class RemoteSolver : public planner::SubproblemSolver {
     std::string last_failure;
     planner::PlanResult out;
     std::unique_lock<std::mutex> lock(c_.mutex);
+    c_.cancel_action = false;  // a cancel sent before this subproblem is not for it
     for (;;) {
-      if (c_.stop_requested) return finishAll(attempts, lock, "cancelled", t0);
+      if (c_.stop_requested || c_.cancel_action) return finishAll(attempts, lock, "cancelled", t0);
       const double elapsed = secondsSince(t0);
       if (elapsed > budget + grace) return finishAll(attempts, lock, last_failure.empty() ? "timeout" : last_failure, t0);
 
@@ -625,8 +637,16 @@ class RemoteExecutor : public planner::PlanExecutor {
 
 class ConsoleSource : public planner::ActionSource {
  public:
-  explicit ConsoleSource(Coordinator::Impl& c) : c_(c) {}
-  std::optional<planner::HighLevelAction> next(const sim::World&, const std::vector<planner::ActionOutcome>&) override {
+  ConsoleSource(Coordinator::Impl& c, unsigned seed)
+      : c_(c), heuristic_(planner::makeActionSource("heuristic", seed)) {}
+
+  // Mixed initiative: while the operator chooses, the heuristic's proposal
+  // for the same state is published on GRTC_SUGGESTION for the console.
+  std::optional<planner::HighLevelAction> next(const sim::World& world,
+                                               const std::vector<planner::ActionOutcome>& history) override {
+    // Actions that arrived while planning are kept, in order (the operator
+    // may type ahead); each is taken once (action_id).
+    suggest(world, history);
     std::unique_lock<std::mutex> lock(c_.mutex);
     while (c_.console_actions.empty()) {
       if (c_.stop_requested) return std::nullopt;
@@ -639,7 +659,24 @@ class ConsoleSource : public planner::ActionSource {
   std::string name() const override { return "console"; }
 
  private:
+  void suggest(const sim::World& world, const std::vector<planner::ActionOutcome>& history) {
+    const std::optional<planner::HighLevelAction> a = heuristic_->next(world, history);
+    if (!a) return;
+    grtc_msgs::action_t m{};
+    m.session_id = c_.session_id;
+    m.action_id = ++suggestions_;
+    m.kind = a->isReach() ? grtc_msgs::action_t::KIND_REACH : grtc_msgs::action_t::KIND_PUSH;
+    m.object = a->object;
+    m.target_x = a->x;
+    m.target_y = a->y;
+    m.guidance_s = 0;
+    c_.bus.publish(ch::kSuggestion, m);
+    c_.note(fmt::format("suggestion {}: {}", m.action_id, planner::describe(*a)));
+  }
+
   Coordinator::Impl& c_;
+  std::unique_ptr<planner::ActionSource> heuristic_;
+  int64_t suggestions_ = 0;
 };
 
 }  // namespace
@@ -649,7 +686,7 @@ Coordinator::Coordinator(msg::Bus& bus, CoordinatorConfig config) : impl_(std::m
   validate(c.config);
   c.session_id = c.config.session_id.empty() ? generatedSessionId() : c.config.session_id;
   if (c.config.source == "console")
-    c.source = std::make_unique<ConsoleSource>(c);
+    c.source = std::make_unique<ConsoleSource>(c, c.config.session.seed);
   else
     c.source = planner::makeActionSource(c.config.source, c.config.session.seed);
   const std::string dir = c.config.log_dir.empty() ? msg::defaultLogDir() : c.config.log_dir;
@@ -661,6 +698,7 @@ Coordinator::Coordinator(msg::Bus& bus, CoordinatorConfig config) : impl_(std::m
   bus.subscribe<grtc_msgs::plan_progress_t>(ch::kPlanProgress, [&c](const auto& m) { c.onProgress(m); });
   bus.subscribe<grtc_msgs::exec_status_t>(ch::kExecStatus, [&c](const auto& m) { c.onExecStatus(m); });
   bus.subscribe<grtc_msgs::action_t>(ch::kAction, [&c](const auto& m) { c.onAction(m); });
+  bus.subscribe<grtc_msgs::plan_cancel_t>(ch::kPlanCancel, [&c](const auto& m) { c.onCancel(m); });
   c.note(fmt::format("session {}: source {}, log {}", c.session_id, c.config.source, c.log->path()));
 }
 
