@@ -179,3 +179,21 @@ grtc_test(inprocess_system_tests system/inprocess_system_test.cc)
 target_link_libraries(inprocess_system_tests PRIVATE grtc_sim_server grtc_worker grtc_coordinator grtc_replay)
 grtc_cli_test(coordinator_bad_sample_only --stderr "^grtc-coordinator: .*unknown phase 'grasp'" 2
   ${coord_cli} --sample-only push,grasp --lcm-url memq://)
+
+# The operator console: model and map without a terminal; the real console in
+# tmux against a real system (udpm port 7790).
+grtc_test(console_tests console/console_model_test.cc console/map_view_test.cc)
+target_link_libraries(console_tests PRIVATE grtc_console)
+add_test(NAME console_e2e
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/console/console_e2e.sh ${CMAKE_BINARY_DIR} ${GRTC_SOURCE_DIR} 7790)
+set_tests_properties(console_e2e PROPERTIES TIMEOUT 300 RESOURCE_LOCK system_cores)
+set(console_cli $<TARGET_FILE:grtc-console>)
+grtc_cli_test(console_help 0 ${console_cli} --help)
+grtc_cli_test(console_bad_flag 2 ${console_cli} --no-such-flag)
+grtc_cli_test(console_missing_script --stderr "^grtc-console: --script /nonexistent/x.txt: cannot open" 2
+  ${console_cli} --lcm-url memq:// --script /nonexistent/x.txt)
+grtc_cli_test(console_bad_wait --stderr "^grtc-console: .*bad_script.txt:2: wait: timeout '0.1x'" 2
+  ${console_cli} --lcm-url memq:// --script ${CMAKE_CURRENT_SOURCE_DIR}/console/bad_script.txt)
+grtc_cli_test(console_unknown_command --stderr "^grtc-console: .*unknown_command.txt:2: rejected: unknown command 'frobnicate'" 2
+  ${console_cli} --lcm-url memq:// --script ${CMAKE_CURRENT_SOURCE_DIR}/console/unknown_command.txt)
+grtc_cli_test(console_wait_times_out 1 ${console_cli} --lcm-url memq:// --script ${CMAKE_CURRENT_SOURCE_DIR}/console/wait_timeout.txt)

@@ -1,0 +1,156 @@
+// The operator console's state and input handling, without a terminal or LCM.
+//
+// The model holds what the bus last said (scene, world state, session status,
+// the coordinator's suggestion) and turns the operator's keys and typed
+// commands into actions. Every action leaves through the ActionSink, after
+// validation against the scene (unknown object, the goal as a push object, a
+// target outside the shelf interior, a value that is not a number: a message
+// in the status line and nothing sent). The TUI (tui.h) and the scripted mode
+// (script_runner.h) are thin drivers around it; tests drive it directly.
+#pragma once
+
+#include <functional>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "grtc/sim/scene.h"
+#include "grtc_msgs/action_t.hpp"
+#include "grtc_msgs/scene_t.hpp"
+#include "grtc_msgs/session_status_t.hpp"
+#include "grtc_msgs/world_state_t.hpp"
+
+namespace grtc::console {
+
+/// Keys the model understands besides printable characters; the TUI maps
+/// its terminal's codes onto these.
+namespace key {
+inline constexpr int kEnter = '\n';
+inline constexpr int kTab = '\t';
+inline constexpr int kEsc = 27;
+inline constexpr int kBackspace = 127;
+inline constexpr int kUp = 0x10000, kDown = 0x10001, kLeft = 0x10002, kRight = 0x10003;
+inline constexpr int kShiftUp = 0x10010, kShiftDown = 0x10011, kShiftLeft = 0x10012, kShiftRight = 0x10013;
+}  // namespace key
+
+using ActionSink = std::function<void(const grtc_msgs::action_t&)>;
+/// Called with the session id when the operator cancels (the app publishes
+/// plan_cancel_t on GRTC_PLAN_CANCEL).
+using CancelSink = std::function<void(const std::string& session_id)>;
+/// Monotonic seconds (injectable for tests).
+using NowFn = std::function<double()>;
+
+struct ConsoleOptions {
+  std::string session_id;  ///< follow only this session ("" = the latest one)
+  std::string snap_dir = ".";
+  double cursor_step_m = 0.01;
+  double cursor_big_step_m = 0.05;
+  double target_radius_m = 0.1;  ///< the target disc (d = 0.2 m), drawn while choosing
+};
+
+class ConsoleModel {
+ public:
+  enum class Mode {
+    kBrowse,   ///< choosing an object (digits, Tab, Enter, click)
+    kTarget,   ///< an object chosen: the cursor places its target (arrows, Enter, click)
+    kCommand,  ///< typing a ':' command line
+  };
+
+  ConsoleModel(ActionSink on_action, CancelSink on_cancel, ConsoleOptions options = {}, NowFn now = {});
+
+  // ---- from the bus ----
+  /// Loads the MJCF (Scene::loadString); a scene that does not load is a status message.
+  void onScene(const grtc_msgs::scene_t& m);
+  /// Same with a scene already loaded (tests, or a file).
+  void setScene(std::shared_ptr<const sim::Scene> scene, const std::string& scene_id);
+  void onWorldState(const grtc_msgs::world_state_t& m);
+  void onSessionStatus(const grtc_msgs::session_status_t& m);
+  void onSuggestion(const grtc_msgs::action_t& m);
+
+  // ---- from the operator ----
+  /// One key press (printable characters, or key::*). True when the screen changed.
+  bool onKey(int key);
+  /// One command line ("push obj_2 1.48 -0.15", "reach", ...), without the ':'.
+  /// False when it was rejected (the reason is the status message).
+  bool onCommand(const std::string& line);
+  /// A click at a world point: selects the object there (browse) or places the
+  /// target (target mode). `tolerance_m`: how far from an object still hits it.
+  void onClick(double x, double y, double tolerance_m);
+
+  // ---- what the views show ----
+  const sim::Scene* scene() const { return scene_.get(); }
+  const std::optional<grtc_msgs::world_state_t>& world() const { return world_; }
+  const std::optional<grtc_msgs::session_status_t>& status() const { return status_; }
+  const std::optional<grtc_msgs::action_t>& suggestion() const { return suggestion_; }
+  bool suggestionShown() const { return suggestion_shown_ && suggestion_.has_value(); }
+  Mode mode() const { return mode_; }
+  const std::string& selected() const { return selected_; }  ///< "" when none
+  double cursorX() const { return cursor_x_; }
+  double cursorY() const { return cursor_y_; }
+  double targetRadius() const { return options_.target_radius_m; }
+  const std::string& commandLine() const { return command_; }
+  const std::string& message() const { return message_; }
+  bool helpShown() const { return help_; }
+  bool quitRequested() const { return quit_; }
+  /// The session followed: --session-id, else the latest status's.
+  std::string sessionId() const;
+  /// The status's state, "" before any status.
+  std::string sessionState() const { return status_ ? status_->state : std::string(); }
+  /// True while the session waits for guidance and no action was sent for
+  /// the current action index (what `wait guidance` waits for).
+  bool awaitingGuidance() const;
+  int64_t lastActionId() const { return action_id_; }
+  std::vector<std::string> helpLines() const;
+
+  /// The number in an object's name ("obj_7" -> 7), -1 if none.
+  static int objectNumber(const std::string& name);
+
+ private:
+  bool sendPush(const std::string& object, double x, double y);
+  bool sendReach();
+  bool send(grtc_msgs::action_t a);
+  bool cancel();
+  bool snap(const std::string& file);
+  bool showSuggestion();
+  bool acceptSuggestion();
+  bool reject(const std::string& why);
+  bool say(const std::string& what);
+  bool keyBrowseOrTarget(int key);
+  void selectByDigit(int digit);
+  void cycleSelection();
+  void enterTarget(const std::string& object);
+  int worldIndex(const std::string& name) const;
+  std::string objectAtCursor(double x, double y, double tolerance_m) const;
+  double now() const { return now_(); }
+
+  ActionSink on_action_;
+  CancelSink on_cancel_;
+  ConsoleOptions options_;
+  NowFn now_;
+
+  std::shared_ptr<const sim::Scene> scene_;
+  std::string scene_id_;
+  std::optional<grtc_msgs::world_state_t> world_;
+  std::optional<grtc_msgs::session_status_t> status_;
+  std::optional<grtc_msgs::action_t> suggestion_;
+  bool suggestion_shown_ = false;
+
+  Mode mode_ = Mode::kBrowse;
+  std::string selected_;
+  int digit_buffer_ = -1;
+  double cursor_x_ = 0, cursor_y_ = 0;
+  std::string command_;
+  std::string message_;
+  bool help_ = false;
+  bool quit_ = false;
+  int snap_count_ = 0;
+
+  int64_t action_id_ = 0;
+  /// Guidance clock: started when (session, action_index) first shows "guidance".
+  std::string guidance_key_;
+  double guidance_t0_ = -1;
+  std::string sent_key_;  ///< (session, action_index) of the last action sent
+};
+
+}  // namespace grtc::console

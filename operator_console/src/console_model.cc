@@ -1,0 +1,443 @@
+#include "grtc/console/console_model.h"
+
+#include <fmt/format.h>
+#include <mujoco/mujoco.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <sstream>
+
+#include "grtc/common/errors.h"
+#include "grtc/messaging/convert.h"
+#include "grtc/planner/actions.h"
+#include "grtc/sim/scene_render.h"
+#include "grtc/sim/world.h"
+
+namespace grtc::console {
+namespace {
+
+double steadySeconds() {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
+}
+
+std::vector<std::string> words(const std::string& line) {
+  std::istringstream in(line);
+  std::vector<std::string> w;
+  for (std::string s; in >> s;) w.push_back(s);
+  return w;
+}
+
+/// A finite number and nothing else, or nullopt.
+std::optional<double> number(const std::string& s) {
+  try {
+    size_t used = 0;
+    const double v = std::stod(s, &used);
+    if (used != s.size() || !std::isfinite(v)) return std::nullopt;
+    return v;
+  } catch (const std::exception&) {
+    return std::nullopt;
+  }
+}
+
+std::string describeAction(const grtc_msgs::action_t& a) {
+  if (a.kind == grtc_msgs::action_t::KIND_REACH) return "reach the goal";
+  return fmt::format("push {} to ({:.3f}, {:.3f})", a.object, a.target_x, a.target_y);
+}
+
+}  // namespace
+
+ConsoleModel::ConsoleModel(ActionSink on_action, CancelSink on_cancel, ConsoleOptions options, NowFn now)
+    : on_action_(std::move(on_action)),
+      on_cancel_(std::move(on_cancel)),
+      options_(std::move(options)),
+      now_(now ? std::move(now) : NowFn(steadySeconds)) {
+  message_ = "waiting for the scene and world state (? for help)";
+}
+
+// ---- from the bus ----
+
+void ConsoleModel::onScene(const grtc_msgs::scene_t& m) {
+  if (scene_ && m.scene_id == scene_id_) return;
+  try {
+    setScene(sim::Scene::loadString(m.mjcf, m.name.empty() ? "scene" : m.name), m.scene_id);
+  } catch (const InputError& e) {
+    say(fmt::format("scene '{}' does not load: {}", m.name, e.what()));
+  }
+}
+
+void ConsoleModel::setScene(std::shared_ptr<const sim::Scene> scene, const std::string& scene_id) {
+  scene_ = std::move(scene);
+  scene_id_ = scene_id;
+  if (world_ && world_->scene_id != scene_id_) world_.reset();
+  const auto& s = scene_->shelf();
+  cursor_x_ = 0.5 * (s.x_min + s.x_max);
+  cursor_y_ = 0.5 * (s.y_min + s.y_max);
+  mode_ = Mode::kBrowse;
+  selected_.clear();
+}
+
+void ConsoleModel::onWorldState(const grtc_msgs::world_state_t& m) {
+  if (!scene_id_.empty() && m.scene_id != scene_id_) return;  // a state of another scene
+  const bool first = !world_;
+  world_ = m;
+  if (first && scene_) message_ = "ready: 0-9/Tab select an object, r reach, : command, ? help";
+  if (!selected_.empty() && worldIndex(selected_) < 0) {
+    selected_.clear();
+    mode_ = Mode::kBrowse;
+  }
+}
+
+void ConsoleModel::onSessionStatus(const grtc_msgs::session_status_t& m) {
+  if (!options_.session_id.empty() && m.session_id != options_.session_id) return;
+  if (status_ && status_->session_id != m.session_id) {  // a new session: forget the old one's suggestion
+    suggestion_.reset();
+    suggestion_shown_ = false;
+  }
+  status_ = m;
+  if (m.state == "guidance") {
+    const std::string key = fmt::format("{}/{}", m.session_id, m.action_index);
+    if (key != guidance_key_) {
+      guidance_key_ = key;
+      guidance_t0_ = now();
+    }
+  }
+}
+
+void ConsoleModel::onSuggestion(const grtc_msgs::action_t& m) {
+  const std::string session = sessionId();
+  if (!session.empty() && !m.session_id.empty() && m.session_id != session) return;
+  suggestion_ = m;
+}
+
+std::string ConsoleModel::sessionId() const {
+  if (!options_.session_id.empty()) return options_.session_id;
+  return status_ ? status_->session_id : std::string();
+}
+
+bool ConsoleModel::awaitingGuidance() const {
+  if (!status_ || status_->state != "guidance") return false;
+  return sent_key_ != fmt::format("{}/{}", status_->session_id, status_->action_index);
+}
+
+int ConsoleModel::objectNumber(const std::string& name) {
+  size_t end = name.size(), begin = end;
+  while (begin > 0 && std::isdigit(static_cast<unsigned char>(name[begin - 1]))) --begin;
+  if (begin == end || end - begin > 6) return -1;
+  return std::stoi(name.substr(begin));
+}
+
+int ConsoleModel::worldIndex(const std::string& name) const {
+  if (!world_) return -1;
+  for (size_t i = 0; i < world_->object_names.size(); ++i)
+    if (world_->object_names[i] == name) return static_cast<int>(i);
+  return -1;
+}
+
+// ---- sending ----
+
+bool ConsoleModel::reject(const std::string& why) {
+  message_ = "rejected: " + why;
+  return false;
+}
+
+bool ConsoleModel::say(const std::string& what) {
+  message_ = what;
+  return true;
+}
+
+bool ConsoleModel::send(grtc_msgs::action_t a) {
+  a.session_id = sessionId();
+  a.action_id = ++action_id_;
+  a.guidance_s = guidance_t0_ >= 0 && status_ && guidance_key_ == fmt::format("{}/{}", status_->session_id,
+                                                                                 status_->action_index)
+                     ? std::max(0.0, now() - guidance_t0_)
+                     : 0.0;
+  if (status_) sent_key_ = fmt::format("{}/{}", status_->session_id, status_->action_index);
+  if (on_action_) on_action_(a);
+  mode_ = Mode::kBrowse;
+  selected_.clear();
+  return say(fmt::format("sent action {}: {} (guidance {:.1f} s)", a.action_id, describeAction(a), a.guidance_s));
+}
+
+bool ConsoleModel::sendPush(const std::string& object, double x, double y) {
+  if (!scene_ || !world_) return reject("no scene or world state yet");
+  try {
+    planner::validateAction(*scene_, planner::HighLevelAction::push(object, x, y));
+  } catch (const InputError& e) {
+    return reject(e.what());
+  }
+  grtc_msgs::action_t a{};
+  a.kind = grtc_msgs::action_t::KIND_PUSH;
+  a.object = object;
+  a.target_x = x;
+  a.target_y = y;
+  return send(a);
+}
+
+bool ConsoleModel::sendReach() {
+  if (!scene_ || !world_) return reject("no scene or world state yet");
+  grtc_msgs::action_t a{};
+  a.kind = grtc_msgs::action_t::KIND_REACH;
+  return send(a);
+}
+
+bool ConsoleModel::cancel() {
+  const std::string session = sessionId();
+  if (session.empty()) return reject("no session to cancel");
+  if (on_cancel_) on_cancel_(session);
+  mode_ = Mode::kBrowse;
+  selected_.clear();
+  return say("cancel requested for session " + session);
+}
+
+bool ConsoleModel::showSuggestion() {
+  if (!suggestion_) return reject("no suggestion from the coordinator (yet)");
+  suggestion_shown_ = true;
+  return say("suggestion: " + describeAction(*suggestion_) + " (a to accept)");
+}
+
+bool ConsoleModel::acceptSuggestion() {
+  if (!suggestionShown()) return reject(suggestion_ ? "show the suggestion first (s)" : "no suggestion to accept");
+  const grtc_msgs::action_t s = *suggestion_;
+  suggestion_shown_ = false;
+  if (s.kind == grtc_msgs::action_t::KIND_REACH) return sendReach();
+  return sendPush(s.object, s.target_x, s.target_y);
+}
+
+bool ConsoleModel::snap(const std::string& file) {
+  if (!scene_ || !world_) return reject("no scene or world state to draw yet");
+  const std::string path = file.empty() || file[0] == '/' ? file : options_.snap_dir + "/" + file;
+  try {
+    sim::World world(scene_);
+    world.restore(msg::snapshotOf(*world_, *scene_));
+    mj_forward(world.model(), world.data());
+    sim::RenderOptions opts;
+    opts.title = fmt::format("{} state {}", scene_->label(), world_->state_id);
+    opts.view = sim::RenderView::shelf();
+    sim::renderScene(world, path, opts);
+  } catch (const InputError& e) {
+    return reject(e.what());
+  }
+  return say("wrote " + path);
+}
+
+// ---- commands ----
+
+bool ConsoleModel::onCommand(const std::string& line) {
+  const auto w = words(line);
+  if (w.empty()) return true;
+  const std::string& cmd = w[0];
+  auto arity = [&](size_t n, const char* usage) {
+    if (w.size() != n + 1) return reject(fmt::format("usage: {}", usage));
+    return true;
+  };
+  if (cmd == "push") {
+    if (!arity(3, "push OBJ X Y (metres)")) return false;
+    const auto x = number(w[2]), y = number(w[3]);
+    if (!x) return reject(fmt::format("push: X '{}' is not a number", w[2]));
+    if (!y) return reject(fmt::format("push: Y '{}' is not a number", w[3]));
+    return sendPush(w[1], *x, *y);
+  }
+  if (cmd == "reach") return arity(0, "reach") && sendReach();
+  if (cmd == "suggest") return arity(0, "suggest") && showSuggestion();
+  if (cmd == "accept") return arity(0, "accept") && acceptSuggestion();
+  if (cmd == "cancel") return arity(0, "cancel") && cancel();
+  if (cmd == "snap") return arity(1, "snap FILE.png|FILE.svg") && snap(w[1]);
+  if (cmd == "help") {
+    help_ = !help_;
+    return say(help_ ? "help: any key closes it" : "");
+  }
+  if (cmd == "quit" || cmd == "q") {
+    quit_ = true;
+    return say("quit");
+  }
+  return reject(fmt::format("unknown command '{}' (help lists them)", cmd));
+}
+
+// ---- keys ----
+
+bool ConsoleModel::onKey(int k) {
+  if (mode_ == Mode::kCommand) {
+    if (k == key::kEnter || k == '\r') {
+      mode_ = Mode::kBrowse;
+      const std::string line = command_;
+      command_.clear();
+      onCommand(line);
+    } else if (k == key::kEsc) {
+      mode_ = Mode::kBrowse;
+      command_.clear();
+    } else if (k == key::kBackspace || k == 8) {
+      if (command_.empty())
+        mode_ = Mode::kBrowse;
+      else
+        command_.pop_back();
+    } else if (k >= 32 && k < 127) {
+      command_.push_back(static_cast<char>(k));
+    } else {
+      return false;
+    }
+    return true;
+  }
+  if (help_) {  // any key closes the help
+    help_ = false;
+    message_.clear();
+    return true;
+  }
+  return keyBrowseOrTarget(k);
+}
+
+bool ConsoleModel::keyBrowseOrTarget(int k) {
+  const double s = options_.cursor_step_m, b = options_.cursor_big_step_m;
+  double dx = 0, dy = 0;  // x left->right, y bottom->top (map_view.h)
+  switch (k) {
+    case key::kUp: case 'k': dy = s; break;
+    case key::kDown: case 'j': dy = -s; break;
+    case key::kLeft: case 'h': dx = -s; break;
+    case key::kRight: case 'l': dx = s; break;
+    case key::kShiftUp: case 'K': dy = b; break;
+    case key::kShiftDown: case 'J': dy = -b; break;
+    case key::kShiftLeft: case 'H': dx = -b; break;
+    case key::kShiftRight: case 'L': dx = b; break;
+    default: break;
+  }
+  if (dx != 0 || dy != 0) {
+    cursor_x_ += dx;
+    cursor_y_ += dy;
+    if (scene_) {  // keep the cursor near the shelf
+      const auto& sh = scene_->shelf();
+      cursor_x_ = std::clamp(cursor_x_, sh.x_min - 0.2, sh.x_max + 0.05);
+      cursor_y_ = std::clamp(cursor_y_, sh.y_min - 0.05, sh.y_max + 0.05);
+    }
+    return true;
+  }
+  if (k >= '0' && k <= '9') return selectByDigit(k - '0'), true;
+  switch (k) {
+    case key::kTab: cycleSelection(); return true;
+    case ':': mode_ = Mode::kCommand; command_.clear(); return true;
+    case key::kEnter: case '\r':
+      if (mode_ == Mode::kTarget) return sendPush(selected_, cursor_x_, cursor_y_), true;
+      {
+        const std::string obj = !selected_.empty() ? selected_ : objectAtCursor(cursor_x_, cursor_y_, 0.0);
+        if (obj.empty()) return reject("no object selected: digits or Tab choose one"), true;
+        enterTarget(obj);
+      }
+      return true;
+    case key::kEsc:
+      mode_ = Mode::kBrowse;
+      selected_.clear();
+      digit_buffer_ = -1;
+      return say("selection aborted"), true;
+    case 'r': sendReach(); return true;
+    case 's': showSuggestion(); return true;
+    case 'a': acceptSuggestion(); return true;
+    case 'c': cancel(); return true;
+    case 'p': snap(fmt::format("console_{}.png", ++snap_count_)); return true;
+    case '?': help_ = true; return say("help: any key closes it"), true;
+    case 'q': quit_ = true; return true;
+    default: return false;
+  }
+}
+
+void ConsoleModel::enterTarget(const std::string& object) {
+  if (scene_ && scene_->objectIndex(object) == scene_->goalIndex()) {
+    reject(fmt::format("'{}' is the goal object; r reaches it", object));
+    return;
+  }
+  selected_ = object;
+  mode_ = Mode::kTarget;
+  say(fmt::format("{}: move the target with the arrows (HJKL 5 cm), Enter sends, Esc aborts", object));
+}
+
+void ConsoleModel::selectByDigit(int digit) {
+  if (!world_) return void(reject("no world state yet"));
+  auto exists = [&](int n) {
+    for (const auto& name : world_->object_names)
+      if (objectNumber(name) == n) return name;
+    return std::string();
+  };
+  // Digits accumulate while they still name an object ("1" "2" -> obj_12).
+  const int longer = digit_buffer_ >= 0 ? digit_buffer_ * 10 + digit : -1;
+  if (longer >= 0 && !exists(longer).empty())
+    digit_buffer_ = longer;
+  else
+    digit_buffer_ = digit;
+  const std::string name = exists(digit_buffer_);
+  if (name.empty()) return void(reject(fmt::format("no object number {}", digit_buffer_)));
+  selected_ = name;
+  mode_ = Mode::kBrowse;
+  const int i = worldIndex(name);
+  cursor_x_ = world_->object_poses[i][0];
+  cursor_y_ = world_->object_poses[i][1];
+  say(fmt::format("selected {} (Enter to choose its target)", name));
+}
+
+void ConsoleModel::cycleSelection() {
+  if (!world_ || world_->object_names.empty()) return void(reject("no world state yet"));
+  const auto& names = world_->object_names;
+  const int n = static_cast<int>(names.size());
+  int i = worldIndex(selected_);
+  for (int step = 0; step < n; ++step) {
+    i = (i + 1) % n;
+    if (names[i] != world_->goal_object) break;
+  }
+  selected_ = names[i];
+  digit_buffer_ = -1;
+  mode_ = Mode::kBrowse;
+  cursor_x_ = world_->object_poses[i][0];
+  cursor_y_ = world_->object_poses[i][1];
+  say(fmt::format("selected {} (Enter to choose its target)", selected_));
+}
+
+std::string ConsoleModel::objectAtCursor(double x, double y, double tolerance_m) const {
+  if (!world_) return "";
+  std::string best;
+  double best_d = 1e9;
+  for (size_t i = 0; i < world_->object_names.size(); ++i) {
+    double r = 0.03;
+    if (scene_) {
+      const int si = scene_->objectIndex(world_->object_names[i]);
+      if (si >= 0) r = scene_->objects()[si].footprint_radius_m;
+    }
+    const double d = std::hypot(world_->object_poses[i][0] - x, world_->object_poses[i][1] - y);
+    if (d <= r + tolerance_m && d < best_d) best = world_->object_names[i], best_d = d;
+  }
+  return best;
+}
+
+void ConsoleModel::onClick(double x, double y, double tolerance_m) {
+  if (mode_ == Mode::kCommand || help_) return;
+  if (mode_ == Mode::kTarget) {
+    cursor_x_ = x;
+    cursor_y_ = y;
+    say(fmt::format("{}: target ({:.3f}, {:.3f}); Enter sends", selected_, x, y));
+    return;
+  }
+  const std::string obj = objectAtCursor(x, y, tolerance_m);
+  if (obj.empty()) {
+    cursor_x_ = x, cursor_y_ = y;
+    return;
+  }
+  const int i = worldIndex(obj);
+  cursor_x_ = world_->object_poses[i][0];
+  cursor_y_ = world_->object_poses[i][1];
+  enterTarget(obj);
+}
+
+std::vector<std::string> ConsoleModel::helpLines() const {
+  return {
+      "grtc-console: guide the session (docs/console.md)",
+      "",
+      "keys:  0-9/Tab select an object   Enter choose it, then Enter send the target",
+      "       arrows/hjkl move the cursor 1 cm, Shift+arrows/HJKL 5 cm   Esc abort",
+      "       r reach   s show suggestion   a accept it   c cancel   p snapshot",
+      "       : command line   ? help   q quit   mouse: click object, click target",
+      "commands:  push OBJ X Y   reach   suggest   accept   cancel",
+      "           snap FILE.png|FILE.svg   help   quit",
+      "map: x (into the shelf) left->right, y up; # walls, digits objects,",
+      "     G the goal, @ gripper, = fingers, - arm, + cursor, o target disc,",
+      "     S the suggestion's target",
+  };
+}
+
+}  // namespace grtc::console

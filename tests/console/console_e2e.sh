@@ -1,0 +1,87 @@
+#!/usr/bin/env bash
+# The real console in tmux (80x24) against a real system: grtc-sim on
+# scenes/bench/scene_02.xml, 2 grtc-worker, grtc-coordinator --source console,
+# on a udpm bus of its own port.
+#   console_e2e.sh BUILD_DIR SOURCE_DIR PORT
+# Checks: every object id of the scene is on screen; the push of
+# scenes/guidance/scene_02.jsonl typed as ':push obj_2 1.487 -0.148' and a
+# reach ('r') make the session succeed (the coordinator exits 0).
+set -uo pipefail
+BUILD=$1 SRC=$2 PORT=$3
+export LCM_DEFAULT_URL="udpm://239.255.76.91:$PORT?ttl=0"
+WORK=$(mktemp -d "${TMPDIR:-/tmp}/grtc-console-e2e-XXXXXX")
+TMUX_SOCK="grtc-console-e2e-$$"
+PIDS=()
+cleanup() {
+  tmux -L "$TMUX_SOCK" kill-server 2>/dev/null
+  for pid in "${PIDS[@]}"; do kill -TERM "$pid" 2>/dev/null; done
+  for pid in "${PIDS[@]}"; do wait "$pid" 2>/dev/null; done
+}
+trap cleanup EXIT
+screen() { tmux -L "$TMUX_SOCK" capture-pane -p -t console; }
+fail() {
+  echo "FAIL (console e2e): $*" >&2
+  echo "--- screen" >&2; screen >&2
+  for f in "$WORK"/*.log; do echo "--- $f" >&2; tail -n 30 "$f" >&2; done
+  exit 1
+}
+command -v tmux >/dev/null || { echo "tmux is not installed"; exit 1; }
+"$SRC"/scripts/multicast_route.sh || fail "no multicast route"
+
+"$BUILD"/simulator/grtc-sim --scene "$SRC/scenes/bench/scene_02.xml" 2>"$WORK/sim.log" &
+PIDS+=($!)
+for i in 1 2; do
+  "$BUILD"/planner/grtc-worker 2>"$WORK/worker-$i.log" &
+  PIDS+=($!)
+done
+"$BUILD"/planner/grtc-coordinator --source console --min-workers 2 --time-limit 60 --push-time-limit 10 \
+  --log-dir "$WORK" --session-id test-console --json >"$WORK/result.json" 2>"$WORK/coordinator.log" &
+COORD=$!
+PIDS+=("$COORD")
+
+tmux -L "$TMUX_SOCK" new-session -d -s console -x 80 -y 24 \
+  "LCM_DEFAULT_URL='$LCM_DEFAULT_URL' '$BUILD/operator_console/grtc-console' --session-id test-console --log-file '$WORK/console.log'; sleep 30"
+
+# The map: every object's id (obj_N -> N, the goal G0) on screen.
+ok=""
+for ((t = 0; t < 200; t++)); do
+  if screen | grep -q "session test-console  guidance"; then ok=1; break; fi
+  sleep 0.1
+done
+[[ -n $ok ]] || fail "the console never showed the session waiting for guidance"
+map=$(screen | head -n 19)
+for n in $(grep -o '<body name="obj_[0-9]*"' "$SRC/scenes/bench/scene_02.xml" | grep -o '[0-9]*'); do
+  grep -q "$n" <<<"$map" || fail "object $n is not on the map"
+done
+grep -q "G0" <<<"$map" || fail "the goal is not marked"
+
+keys() { tmux -L "$TMUX_SOCK" send-keys -t console "$@"; }
+# The first action of scenes/guidance/scene_02.jsonl, typed.
+keys ':push obj_2 1.487 -0.148' Enter
+ok=""
+for ((t = 0; t < 50; t++)); do
+  if screen | grep -q "sent action 1: push obj_2"; then ok=1; break; fi
+  sleep 0.1
+done
+[[ -n $ok ]] || fail "the push was not sent"
+# Wait for the next guidance (action 1), then reach.
+ok=""
+for ((t = 0; t < 600; t++)); do
+  if screen | grep -q "guidance  (console)  action 1"; then ok=1; break; fi
+  if ! kill -0 "$COORD" 2>/dev/null; then break; fi
+  sleep 0.1
+done
+[[ -n $ok ]] || fail "the session did not ask for the second action"
+keys r
+wait "$COORD"
+status=$?
+[[ $status -eq 0 ]] || fail "coordinator exit $status"
+grep -q '"success":true' "$WORK/result.json" || fail "session did not succeed: $(cat "$WORK/result.json")"
+sleep 1
+screen | grep -q "succeeded" || fail "the console did not show the session's success"
+keys q
+sleep 0.5
+tmux -L "$TMUX_SOCK" list-panes -t console -F '#{pane_current_command}' 2>/dev/null | grep -q grtc-console &&
+  fail "q did not quit the console"
+rm -rf "$WORK"
+echo "ok (console e2e)"

@@ -1,0 +1,231 @@
+// ConsoleModel without a terminal: what it sends for keys and commands, and
+// that invalid input sends nothing.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+
+#include "console/console_fixture.h"
+
+namespace grtc::console::test {
+namespace {
+
+TEST(ConsoleModelTest, PushCommandSendsTheAction) {
+  ConsoleFixture f;
+  f.clock_s += 2.5;  // 2.5 s since the session asked for guidance
+  ASSERT_TRUE(f.model.onCommand("push obj_2 1.487 -0.148")) << f.model.message();
+  ASSERT_EQ(f.sent.size(), 1u);
+  const auto& a = f.sent[0];
+  EXPECT_EQ(a.kind, grtc_msgs::action_t::KIND_PUSH);
+  EXPECT_EQ(a.object, "obj_2");
+  EXPECT_DOUBLE_EQ(a.target_x, 1.487);
+  EXPECT_DOUBLE_EQ(a.target_y, -0.148);
+  EXPECT_EQ(a.session_id, "s1");
+  EXPECT_EQ(a.action_id, 1);
+  EXPECT_DOUBLE_EQ(a.guidance_s, 2.5);
+  EXPECT_FALSE(f.model.awaitingGuidance());
+}
+
+TEST(ConsoleModelTest, ActionIdsIncreaseAndGuidanceRestartsPerAction) {
+  ConsoleFixture f;
+  f.clock_s += 1.0;
+  ASSERT_TRUE(f.model.onCommand("push obj_2 1.487 -0.148"));
+  f.status("push", 0);
+  f.clock_s += 5.0;
+  f.status("guidance", 1);  // the next action: its guidance clock starts now
+  EXPECT_TRUE(f.model.awaitingGuidance());
+  f.clock_s += 0.75;
+  ASSERT_TRUE(f.model.onCommand("reach"));
+  ASSERT_EQ(f.sent.size(), 2u);
+  EXPECT_EQ(f.sent[1].kind, grtc_msgs::action_t::KIND_REACH);
+  EXPECT_EQ(f.sent[1].action_id, 2);
+  EXPECT_DOUBLE_EQ(f.sent[1].guidance_s, 0.75);
+  // A repeated guidance status does not restart the clock.
+  f.status("guidance", 1);
+  f.clock_s += 1.0;
+  f.model.onKey('r');
+  ASSERT_EQ(f.sent.size(), 3u);
+  EXPECT_EQ(f.sent[2].action_id, 3);
+  EXPECT_DOUBLE_EQ(f.sent[2].guidance_s, 1.75);
+}
+
+TEST(ConsoleModelTest, InvalidInputSendsNothing) {
+  ConsoleFixture f;
+  const std::vector<std::pair<std::string, std::string>> cases = {
+      {"push obj_99 1.5 0.0", "unknown object"},
+      {"push obj_0 1.5 0.0", "goal"},
+      {"push obj_2 2.5 0.0", "shelf"},
+      {"push obj_2 1.5 -0.9", "shelf"},
+      {"push obj_2 abc 0.0", "not a number"},
+      {"push obj_2 1.5 nan", "not a number"},
+      {"push obj_2 1.5", "usage"},
+      {"abc", "unknown command"},
+      {"reach now", "usage"},
+      {"accept", "no suggestion"},
+  };
+  for (const auto& [line, why] : cases) {
+    EXPECT_FALSE(f.model.onCommand(line)) << line;
+    EXPECT_NE(f.model.message().find(why), std::string::npos) << line << " -> " << f.model.message();
+  }
+  EXPECT_TRUE(f.sent.empty());
+  // Keys: the goal cannot be chosen for a push, digits of no object select nothing.
+  f.keys("0\n");
+  EXPECT_EQ(f.model.mode(), ConsoleModel::Mode::kBrowse);
+  EXPECT_NE(f.model.message().find("goal"), std::string::npos) << f.model.message();
+  EXPECT_TRUE(f.sent.empty());
+}
+
+TEST(ConsoleModelTest, NothingIsSentBeforeTheWorldState) {
+  std::vector<grtc_msgs::action_t> sent;
+  ConsoleModel m([&](const grtc_msgs::action_t& a) { sent.push_back(a); }, {});
+  EXPECT_FALSE(m.onCommand("reach"));
+  EXPECT_FALSE(m.onCommand("push obj_2 1.5 0.0"));
+  EXPECT_TRUE(sent.empty());
+}
+
+TEST(ConsoleModelTest, KeysChooseObjectAndTarget) {
+  ConsoleFixture f;
+  f.keys("2");
+  EXPECT_EQ(f.model.selected(), "obj_2");
+  const double x0 = f.model.cursorX(), y0 = f.model.cursorY();
+  f.model.onKey(key::kEnter);  // choose obj_2: the cursor places its target
+  ASSERT_EQ(f.model.mode(), ConsoleModel::Mode::kTarget);
+  f.model.onKey(key::kRight);                                 // +1 cm x
+  f.model.onKey('K');                                         // +5 cm y
+  for (int i = 0; i < 3; ++i) f.model.onKey(key::kDown);      // -3 cm y
+  EXPECT_NEAR(f.model.cursorX(), x0 + 0.01, 1e-9);
+  EXPECT_NEAR(f.model.cursorY(), y0 + 0.02, 1e-9);
+  EXPECT_TRUE(f.sent.empty());
+  f.model.onKey(key::kEnter);
+  ASSERT_EQ(f.sent.size(), 1u) << f.model.message();
+  EXPECT_EQ(f.sent[0].object, "obj_2");
+  EXPECT_NEAR(f.sent[0].target_x, x0 + 0.01, 1e-9);
+  EXPECT_NEAR(f.sent[0].target_y, y0 + 0.02, 1e-9);
+  EXPECT_EQ(f.model.mode(), ConsoleModel::Mode::kBrowse);
+}
+
+TEST(ConsoleModelTest, TargetOutsideTheShelfByKeysSendsNothing) {
+  ConsoleFixture f;
+  f.keys("7\n");  // obj_7 is near the right wall (y = -0.268)
+  ASSERT_EQ(f.model.mode(), ConsoleModel::Mode::kTarget);
+  for (int i = 0; i < 4; ++i) f.model.onKey('J');  // 20 cm towards -y: out of the shelf
+  f.model.onKey(key::kEnter);
+  EXPECT_TRUE(f.sent.empty());
+  EXPECT_NE(f.model.message().find("rejected"), std::string::npos) << f.model.message();
+  EXPECT_EQ(f.model.mode(), ConsoleModel::Mode::kTarget);  // still choosing
+  f.model.onKey(key::kEsc);
+  EXPECT_EQ(f.model.mode(), ConsoleModel::Mode::kBrowse);
+  EXPECT_TRUE(f.model.selected().empty());
+}
+
+TEST(ConsoleModelTest, TabSkipsTheGoal) {
+  ConsoleFixture f;
+  for (int i = 0; i < 20; ++i) {
+    f.model.onKey(key::kTab);
+    EXPECT_NE(f.model.selected(), "obj_0");
+    EXPECT_FALSE(f.model.selected().empty());
+  }
+}
+
+TEST(ConsoleModelTest, CommandLineByKeys) {
+  ConsoleFixture f;
+  f.keys(":push obj_3 1.6x");
+  f.model.onKey(key::kBackspace);
+  f.keys(" 0.1\n");
+  ASSERT_EQ(f.sent.size(), 1u) << f.model.message();
+  EXPECT_EQ(f.sent[0].object, "obj_3");
+  EXPECT_DOUBLE_EQ(f.sent[0].target_x, 1.6);
+  EXPECT_DOUBLE_EQ(f.sent[0].target_y, 0.1);
+  f.keys(":reach");
+  f.model.onKey(key::kEsc);  // abandoned
+  EXPECT_EQ(f.sent.size(), 1u);
+}
+
+TEST(ConsoleModelTest, ClickSelectsThenPlacesTarget) {
+  ConsoleFixture f;
+  f.model.onClick(1.4469 + 0.01, 0.0485, 0.0);  // on obj_2
+  ASSERT_EQ(f.model.mode(), ConsoleModel::Mode::kTarget);
+  EXPECT_EQ(f.model.selected(), "obj_2");
+  f.model.onClick(1.40, -0.05, 0.0);
+  f.model.onKey(key::kEnter);
+  ASSERT_EQ(f.sent.size(), 1u) << f.model.message();
+  EXPECT_DOUBLE_EQ(f.sent[0].target_x, 1.40);
+  EXPECT_DOUBLE_EQ(f.sent[0].target_y, -0.05);
+}
+
+TEST(ConsoleModelTest, SuggestAndAcceptSendTheSuggestion) {
+  ConsoleFixture f;
+  EXPECT_FALSE(f.model.onCommand("suggest"));
+  grtc_msgs::action_t s{};
+  s.session_id = "s1";
+  s.action_id = 41;
+  s.kind = grtc_msgs::action_t::KIND_PUSH;
+  s.object = "obj_2";
+  s.target_x = 1.487;
+  s.target_y = -0.148;
+  f.model.onSuggestion(s);
+  EXPECT_FALSE(f.model.onCommand("accept"));  // not shown yet
+  EXPECT_TRUE(f.sent.empty());
+  f.model.onKey('s');
+  EXPECT_TRUE(f.model.suggestionShown());
+  f.model.onKey('a');
+  ASSERT_EQ(f.sent.size(), 1u) << f.model.message();
+  EXPECT_EQ(f.sent[0].object, "obj_2");
+  EXPECT_DOUBLE_EQ(f.sent[0].target_x, 1.487);
+  EXPECT_EQ(f.sent[0].action_id, 1);  // the console's own ids, not the coordinator's
+  EXPECT_EQ(f.sent[0].session_id, "s1");
+  // A suggestion for another session is ignored.
+  s.session_id = "other";
+  s.object = "obj_3";
+  f.model.onSuggestion(s);
+  ASSERT_TRUE(f.model.onCommand("suggest"));
+  EXPECT_NE(f.model.message().find("obj_2"), std::string::npos);
+}
+
+TEST(ConsoleModelTest, CancelCallsTheCancelSinkOnly) {
+  ConsoleFixture f;
+  f.model.onKey('c');
+  ASSERT_EQ(f.cancels.size(), 1u);
+  EXPECT_EQ(f.cancels[0], "s1");
+  EXPECT_TRUE(f.sent.empty());
+}
+
+TEST(ConsoleModelTest, FollowsOnlyTheGivenSession) {
+  std::vector<grtc_msgs::action_t> sent;
+  ConsoleOptions opt;
+  opt.session_id = "mine";
+  ConsoleModel m([&](const grtc_msgs::action_t& a) { sent.push_back(a); }, {}, opt);
+  grtc_msgs::session_status_t st{};
+  st.session_id = "theirs";
+  st.state = "guidance";
+  m.onSessionStatus(st);
+  EXPECT_FALSE(m.status().has_value());
+  EXPECT_EQ(m.sessionId(), "mine");
+}
+
+TEST(ConsoleModelTest, SnapWritesPicturesAndRejectsOtherExtensions) {
+  ConsoleFixture f;
+  const auto dir = std::filesystem::temp_directory_path() / "grtc_console_snap_test";
+  std::filesystem::create_directories(dir);
+  const std::string png = (dir / "state.png").string(), svg = (dir / "state.svg").string();
+  std::filesystem::remove(png);
+  ASSERT_TRUE(f.model.onCommand("snap " + png)) << f.model.message();
+  ASSERT_TRUE(f.model.onCommand("snap " + svg)) << f.model.message();
+  EXPECT_GT(std::filesystem::file_size(png), 1000u);
+  EXPECT_GT(std::filesystem::file_size(svg), 1000u);
+  EXPECT_FALSE(f.model.onCommand("snap " + (dir / "state.jpg").string()));
+  EXPECT_TRUE(f.sent.empty());
+}
+
+TEST(ConsoleModelTest, QuitAndHelp) {
+  ConsoleFixture f;
+  f.model.onKey('?');
+  EXPECT_TRUE(f.model.helpShown());
+  f.model.onKey('x');
+  EXPECT_FALSE(f.model.helpShown());
+  EXPECT_FALSE(f.model.quitRequested());
+  f.model.onKey('q');
+  EXPECT_TRUE(f.model.quitRequested());
+}
+
+}  // namespace
+}  // namespace grtc::console::test
