@@ -5,13 +5,15 @@
 # log goes to the run directory. Ctrl-C stops all of them.
 #
 #   scripts/launch.sh --scene FILE [--workers N] [--source SPEC] [--lcm-url URL]
-#                     [--run-dir DIR] [--no-coordinator] [-- COORDINATOR-FLAGS...]
+#                     [--run-dir DIR] [--no-coordinator] [--console] [-- COORDINATOR-FLAGS...]
 #
 #   --workers N       planning workers on this machine (default: one per core)
 #   --source SPEC     heuristic (default), heuristic-paper, scripted:FILE, console
 #   --lcm-url URL     default $LCM_DEFAULT_URL or udpm://239.255.76.91:7691?ttl=0
 #   --run-dir DIR     process logs and the session log (default runs/<UTC time>)
 #   --no-coordinator  only sim and workers (a coordinator or console elsewhere)
+#   --console         the operator guides: --source console, grtc-console full screen
+#                     here (the coordinator's log goes to the run directory)
 # Anything after -- goes to grtc-coordinator (--seed, --time-limit, --race, ...).
 # Exit code: the coordinator's (0 goal reached, 1 not, 2 bad input, 4 no system);
 # 130 after Ctrl-C. More workers on other machines: docs/distributed.md.
@@ -24,6 +26,7 @@ SOURCE=heuristic
 URL=${LCM_DEFAULT_URL:-"udpm://239.255.76.91:7691?ttl=0"}
 RUN_DIR=""
 COORDINATOR=1
+CONSOLE=0
 EXTRA=()
 while (($#)); do
   case "$1" in
@@ -33,6 +36,7 @@ while (($#)); do
     --lcm-url) URL=$2; shift 2 ;;
     --run-dir) RUN_DIR=$2; shift 2 ;;
     --no-coordinator) COORDINATOR=0; shift ;;
+    --console) CONSOLE=1; SOURCE=console; shift ;;
     --) shift; EXTRA=("$@"); break ;;
     *) echo "launch.sh: unknown option '$1' (see the comment at the top of scripts/launch.sh)" >&2; exit 2 ;;
   esac
@@ -40,7 +44,7 @@ done
 [[ -n $SCENE ]] || { echo "launch.sh: --scene FILE is required" >&2; exit 2; }
 [[ -r $SCENE ]] || { echo "launch.sh: scene $SCENE: cannot read" >&2; exit 2; }
 [[ $WORKERS =~ ^[0-9]+$ && $WORKERS -ge 1 ]] || { echo "launch.sh: --workers must be a positive integer, got '$WORKERS'" >&2; exit 2; }
-for tool in simulator/grtc-sim planner/grtc-worker planner/grtc-coordinator; do
+for tool in simulator/grtc-sim planner/grtc-worker planner/grtc-coordinator operator_console/grtc-console; do
   [[ -x $BIN/$tool ]] || { echo "launch.sh: $BIN/$tool is missing: run scripts/setup.sh first" >&2; exit 2; }
 done
 RUN_DIR=${RUN_DIR:-runs/$(date -u +%Y%m%d-%H%M%S)}
@@ -70,6 +74,18 @@ if ((COORDINATOR == 0)); then
   exit 0
 fi
 status=0
+if ((CONSOLE == 1)); then
+  "$BIN"/planner/grtc-coordinator --source console --min-workers "$WORKERS" --log-dir "$RUN_DIR" "${EXTRA[@]}" \
+    >"$RUN_DIR/coordinator.out" 2>"$RUN_DIR/coordinator.log" &
+  PIDS=("$!" "${PIDS[@]}")
+  "$BIN"/operator_console/grtc-console --log-file "$RUN_DIR/console.log" || true
+  # The operator quit: a finished session has its result; an unfinished one is stopped.
+  kill -TERM "${PIDS[0]}" 2>/dev/null || true
+  wait "${PIDS[0]}" || status=$?
+  cat "$RUN_DIR/coordinator.out"
+  stop_all
+  exit $status
+fi
 "$BIN"/planner/grtc-coordinator --source "$SOURCE" --min-workers "$WORKERS" --log-dir "$RUN_DIR" "${EXTRA[@]}" &
 # The coordinator goes first on Ctrl-C: it cancels its requests and logs the end.
 PIDS=("$!" "${PIDS[@]}")
