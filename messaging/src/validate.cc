@@ -107,6 +107,14 @@ std::string problemIn(const grtc_msgs::action_t& m) {
   return c.why();
 }
 
+std::string problemIn(const grtc_msgs::action_outcome_t& m) {
+  Check c;
+  c.header(m.header).nonEmpty(m.session_id, "session_id").count(m.action_index, 100000, "action_index");
+  c.text(m.action, "action", L::kMaxText).text(m.object, "object").finite(m.target_x, "target_x");
+  c.finite(m.target_y, "target_y").text(m.failed_phase, "failed_phase").text(m.reason, "reason", L::kMaxText);
+  return c.why();
+}
+
 std::string problemIn(const grtc_msgs::plan_request_t& m) {
   using R = grtc_msgs::plan_request_t;
   Check c;

@@ -75,6 +75,8 @@ int run(const Options& opt) {
   bus.subscribe<grtc_msgs::session_status_t>(ch::kSessionStatus,
                                              [&model](const auto& m) { model.onSessionStatus(m); });
   bus.subscribe<grtc_msgs::action_t>(ch::kSuggestion, [&model](const auto& m) { model.onSuggestion(m); });
+  bus.subscribe<grtc_msgs::action_outcome_t>(ch::kActionOutcome,
+                                             [&model](const auto& m) { model.onActionOutcome(m); });
   std::signal(SIGINT, onSignal);
   std::signal(SIGTERM, onSignal);
   auto pump = [&bus](int ms) {

@@ -110,6 +110,15 @@ void ConsoleModel::onSuggestion(const grtc_msgs::action_t& m) {
   suggestion_ = m;
 }
 
+void ConsoleModel::onActionOutcome(const grtc_msgs::action_outcome_t& m) {
+  const std::string session = sessionId();
+  if (!session.empty() && m.session_id != session) return;
+  last_outcome_ = fmt::format("action {} ({}): {}", m.action_index, m.action,
+                              m.success ? "done" : fmt::format("failed in {}: {}", m.failed_phase, m.reason));
+  // A failure needs the operator's next move: say it where they look.
+  message_ = m.success ? last_outcome_ : last_outcome_ + "; give another action";
+}
+
 std::string ConsoleModel::sessionId() const {
   if (!options_.session_id.empty()) return options_.session_id;
   return status_ ? status_->session_id : std::string();

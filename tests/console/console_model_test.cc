@@ -227,5 +227,27 @@ TEST(ConsoleModelTest, QuitAndHelp) {
   EXPECT_TRUE(f.model.quitRequested());
 }
 
+// The result of each action is shown, a failure asks for another action;
+// outcomes of other sessions are ignored.
+TEST(ConsoleModelTest, ActionOutcomeIsShown) {
+  ConsoleFixture f;
+  grtc_msgs::action_outcome_t o{};
+  o.session_id = "s1";
+  o.action_index = 0;
+  o.action = "push obj_2 to (1.487, -0.148)";
+  o.object = "obj_2";
+  o.success = false;
+  o.failed_phase = "push";
+  o.reason = "timeout";
+  f.model.onActionOutcome(o);
+  EXPECT_EQ(f.model.lastOutcome(), "action 0 (push obj_2 to (1.487, -0.148)): failed in push: timeout");
+  EXPECT_NE(f.model.message().find("give another action"), std::string::npos) << f.model.message();
+  o.session_id = "other";
+  o.success = true;
+  f.model.onActionOutcome(o);
+  EXPECT_NE(f.model.lastOutcome().find("timeout"), std::string::npos) << "another session's outcome was shown";
+  EXPECT_TRUE(f.sent.empty());
+}
+
 }  // namespace
 }  // namespace grtc::console::test

@@ -679,6 +679,37 @@ class ConsoleSource : public planner::ActionSource {
   int64_t suggestions_ = 0;
 };
 
+// Publishes the outcome of each action as the session asks for the next one
+// (the history then holds it), whatever the source.
+class OutcomeReporter : public planner::ActionSource {
+ public:
+  OutcomeReporter(Coordinator::Impl& c, planner::ActionSource& inner) : c_(c), inner_(inner) {}
+  std::optional<planner::HighLevelAction> next(const sim::World& world,
+                                               const std::vector<planner::ActionOutcome>& history) override {
+    for (; reported_ < history.size(); ++reported_) publish(history[reported_], static_cast<int>(reported_));
+    return inner_.next(world, history);
+  }
+  std::string name() const override { return inner_.name(); }
+
+ private:
+  void publish(const planner::ActionOutcome& o, int index) {
+    grtc_msgs::action_outcome_t m{};
+    m.session_id = c_.session_id;
+    m.action_index = index;
+    m.action = planner::describe(o.action);
+    m.object = o.action.object;
+    m.target_x = o.action.x;
+    m.target_y = o.action.y;
+    m.success = o.success;
+    m.failed_phase = o.failed_phase;
+    m.reason = o.reason.substr(0, 1000);
+    c_.bus.publish(ch::kActionOutcome, m);
+  }
+  Coordinator::Impl& c_;
+  planner::ActionSource& inner_;
+  size_t reported_ = 0;
+};
+
 }  // namespace
 
 Coordinator::Coordinator(msg::Bus& bus, CoordinatorConfig config) : impl_(std::make_unique<Impl>(bus, std::move(config))) {
@@ -765,7 +796,8 @@ void Coordinator::tick() {
         planner::SessionResult r;
         std::string internal_error;
         try {
-          r = planner::runGuidedSession(scene, start_state, *c.source, c.config.session, on_progress, backends);
+          OutcomeReporter source(c, *c.source);
+          r = planner::runGuidedSession(scene, start_state, source, c.config.session, on_progress, backends);
         } catch (const std::exception& e) {
           internal_error = e.what();
           r.failure_reason = "error: " + internal_error;

@@ -80,6 +80,7 @@ class Reader {
     add<grtc_msgs::worker_heartbeat_t>(ch::kWorkerHeartbeat, &Reader::onHeartbeat);
     add<grtc_msgs::exec_request_t>(ch::kExecRequest, &Reader::onExecRequest);
     add<grtc_msgs::exec_status_t>(ch::kExecStatus, &Reader::onExecStatus);
+    add<grtc_msgs::action_outcome_t>(ch::kActionOutcome, &Reader::onActionOutcome);
     add<grtc_msgs::session_status_t>(ch::kSessionStatus, &Reader::onSessionStatus);
   }
 
@@ -215,6 +216,12 @@ class Reader {
       line(t, "result",
            fmt::format("result {} from {}: failed ({}) after {:.2f} s", m.request_id, m.worker_id,
                        m.failure_reason.empty() ? "no reason given" : m.failure_reason, m.planning_time_s));
+  }
+
+  void onActionOutcome(const grtc_msgs::action_outcome_t& m, const std::string&, double t) {
+    line(t, "outcome",
+         fmt::format("action {} ({}): {}", m.action_index, m.action,
+                     m.success ? "done" : fmt::format("failed in {}: {}", m.failed_phase, m.reason)));
   }
 
   void onCancel(const grtc_msgs::plan_cancel_t& m, const std::string&, double t) {

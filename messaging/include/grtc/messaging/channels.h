@@ -16,6 +16,7 @@ inline constexpr const char* kWorkerHeartbeat = "GRTC_WORKER_HEARTBEAT";  // wor
 inline constexpr const char* kExecRequest = "GRTC_EXEC_REQUEST";     // exec_request_t, coordinator
 inline constexpr const char* kExecStatus = "GRTC_EXEC_STATUS";       // exec_status_t, grtc-sim
 inline constexpr const char* kSessionStatus = "GRTC_SESSION_STATUS"; // session_status_t, coordinator
+inline constexpr const char* kActionOutcome = "GRTC_ACTION_OUTCOME"; // action_outcome_t, coordinator
 
 /// Every GRTC channel matches this (session logs record exactly these).
 inline constexpr const char* kAllRegex = "GRTC_.*";

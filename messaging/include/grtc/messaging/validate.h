@@ -6,6 +6,7 @@
 
 #include <string>
 
+#include "grtc_msgs/action_outcome_t.hpp"
 #include "grtc_msgs/action_t.hpp"
 #include "grtc_msgs/exec_request_t.hpp"
 #include "grtc_msgs/exec_status_t.hpp"
@@ -38,6 +39,7 @@ std::string problemIn(const grtc_msgs::header_t& m);
 std::string problemIn(const grtc_msgs::scene_t& m);
 std::string problemIn(const grtc_msgs::world_state_t& m);
 std::string problemIn(const grtc_msgs::action_t& m);
+std::string problemIn(const grtc_msgs::action_outcome_t& m);
 std::string problemIn(const grtc_msgs::plan_request_t& m);
 std::string problemIn(const grtc_msgs::plan_progress_t& m);
 std::string problemIn(const grtc_msgs::plan_result_t& m);

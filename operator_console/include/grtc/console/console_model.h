@@ -16,6 +16,7 @@
 #include <vector>
 
 #include "grtc/sim/scene.h"
+#include "grtc_msgs/action_outcome_t.hpp"
 #include "grtc_msgs/action_t.hpp"
 #include "grtc_msgs/scene_t.hpp"
 #include "grtc_msgs/session_status_t.hpp"
@@ -67,6 +68,10 @@ class ConsoleModel {
   void onWorldState(const grtc_msgs::world_state_t& m);
   void onSessionStatus(const grtc_msgs::session_status_t& m);
   void onSuggestion(const grtc_msgs::action_t& m);
+  /// The result of an action of the followed session: shown in the status line.
+  void onActionOutcome(const grtc_msgs::action_outcome_t& m);
+  /// The last outcome shown ("" before any).
+  const std::string& lastOutcome() const { return last_outcome_; }
 
   // ---- from the operator ----
   /// One key press (printable characters, or key::*). True when the screen changed.
@@ -108,6 +113,7 @@ class ConsoleModel {
 
  private:
   bool sendPush(const std::string& object, double x, double y);
+  std::string last_outcome_;
   bool sendReach();
   bool send(grtc_msgs::action_t a);
   bool cancel();
