@@ -203,7 +203,7 @@ bool ConsoleModel::cancel() {
 bool ConsoleModel::showSuggestion() {
   if (!suggestion_) return reject("no suggestion from the coordinator (yet)");
   suggestion_shown_ = true;
-  return say("suggestion: " + describeAction(*suggestion_) + " (a to accept)");
+  return say("suggestion: " + describeAction(*suggestion_) + " (a accepts, e edits)");
 }
 
 bool ConsoleModel::acceptSuggestion() {
@@ -212,6 +212,18 @@ bool ConsoleModel::acceptSuggestion() {
   suggestion_shown_ = false;
   if (s.kind == grtc_msgs::action_t::KIND_REACH) return sendReach();
   return sendPush(s.object, s.target_x, s.target_y);
+}
+
+// Mixed initiative: the suggestion's object chosen and the cursor at its
+// target; the operator moves it and sends it with Enter like any push.
+bool ConsoleModel::editSuggestion() {
+  if (!suggestionShown()) return reject(suggestion_ ? "show the suggestion first (s)" : "no suggestion to edit");
+  if (suggestion_->kind != grtc_msgs::action_t::KIND_PUSH) return reject("the suggestion is to reach: press r");
+  enterTarget(suggestion_->object);
+  if (mode_ != Mode::kTarget) return false;
+  cursor_x_ = suggestion_->target_x;
+  cursor_y_ = suggestion_->target_y;
+  return true;
 }
 
 bool ConsoleModel::snap(const std::string& file) {
@@ -340,6 +352,7 @@ bool ConsoleModel::keyBrowseOrTarget(int k) {
     case 'r': sendReach(); return true;
     case 's': showSuggestion(); return true;
     case 'a': acceptSuggestion(); return true;
+    case 'e': editSuggestion(); return true;
     case 'c': cancel(); return true;
     case 'p': snap(fmt::format("console_{}.png", ++snap_count_)); return true;
     case '?': help_ = true; return say("help: any key closes it"), true;
@@ -439,7 +452,7 @@ std::vector<std::string> ConsoleModel::helpLines() const {
       "",
       "keys:  0-9/Tab select an object   Enter choose it, then Enter send the target",
       "       arrows/hjkl move the cursor 1 cm, Shift+arrows/HJKL 5 cm   Esc abort",
-      "       r reach   s show suggestion   a accept it   c cancel   p snapshot",
+      "       r reach   s show suggestion   a accept it   e edit it   c cancel   p snapshot",
       "       : command line   ? help   q quit   mouse: click object, click target",
       "commands:  push OBJ X Y   reach   suggest   accept   cancel",
       "           snap FILE.png|FILE.svg   help   quit",

@@ -249,5 +249,31 @@ TEST(ConsoleModelTest, ActionOutcomeIsShown) {
   EXPECT_TRUE(f.sent.empty());
 }
 
+
+// Mixed initiative: edit the suggestion (its object and target preset), move
+// the target, send it.
+TEST(ConsoleModelTest, EditedSuggestionSendsTheMovedTarget) {
+  ConsoleFixture f;
+  grtc_msgs::action_t s{};
+  s.session_id = "s1";
+  s.action_id = 7;
+  s.kind = grtc_msgs::action_t::KIND_PUSH;
+  s.object = "obj_2";
+  s.target_x = 1.487;
+  s.target_y = -0.148;
+  f.model.onSuggestion(s);
+  f.model.onKey('e');
+  EXPECT_TRUE(f.sent.empty()) << "edit needs the suggestion shown first";
+  f.model.onKey('s');
+  f.model.onKey('e');
+  ASSERT_EQ(f.model.mode(), ConsoleModel::Mode::kTarget) << f.model.message();
+  EXPECT_EQ(f.model.selected(), "obj_2");
+  f.model.onKey(key::kRight);  // +x by one 1 cm step
+  f.model.onKey(key::kEnter);
+  ASSERT_EQ(f.sent.size(), 1u) << f.model.message();
+  EXPECT_EQ(f.sent[0].object, "obj_2");
+  EXPECT_NEAR(f.sent[0].target_x, 1.497, 1e-9);
+  EXPECT_DOUBLE_EQ(f.sent[0].target_y, -0.148);
+}
 }  // namespace
 }  // namespace grtc::console::test

@@ -120,6 +120,7 @@ class ConsoleModel {
   bool snap(const std::string& file);
   bool showSuggestion();
   bool acceptSuggestion();
+  bool editSuggestion();
   bool reject(const std::string& why);
   bool say(const std::string& what);
   bool keyBrowseOrTarget(int key);
