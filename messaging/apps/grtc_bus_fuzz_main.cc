@@ -229,6 +229,19 @@ Recipe<gm::plan_cancel_t> cancelRecipe() {
           {[](Rng&, C& m) { m.request_id.clear(); }, [](Rng&, C& m) { m.worker_id.assign(300, 'w'); }}};
 }
 
+Recipe<gm::action_outcome_t> outcomeRecipe() {
+  using O = gm::action_outcome_t;
+  return {[](Rng& rng, O& m) {
+            m.session_id = "fuzz", m.action_index = static_cast<int32_t>(rng.below(20));
+            m.action = "push obj_1 to (1.5, 0.0)", m.object = "obj_1";
+            m.target_x = rng.in(1.2, 1.8), m.target_y = rng.in(-0.3, 0.3);
+            m.success = false, m.failed_phase = "push", m.reason = "fuzz";
+          },
+          {[](O& m) { m.action += "x"; }, [](O& m) { m.reason += "x"; }},
+          {[](Rng&, O& m) { m.session_id.clear(); }, [](Rng&, O& m) { m.action_index = -1; },
+           [](Rng&, O& m) { m.target_x = std::numeric_limits<double>::quiet_NaN(); }}};
+}
+
 Recipe<gm::worker_heartbeat_t> heartbeatRecipe() {
   using H = gm::worker_heartbeat_t;
   return {[](Rng& rng, H& m) {
@@ -346,7 +359,8 @@ std::vector<ChannelFuzzer> allChannels() {
           fuzzerFor(ch::kWorkerHeartbeat, heartbeatRecipe()),
           fuzzerFor(ch::kExecRequest, execRequestRecipe()),
           fuzzerFor(ch::kExecStatus, execStatusRecipe()),
-          fuzzerFor(ch::kSessionStatus, sessionRecipe())};
+          fuzzerFor(ch::kSessionStatus, sessionRecipe()),
+          fuzzerFor(ch::kActionOutcome, outcomeRecipe())};
 }
 
 // --channels: comma-separated regular expressions, each matching whole channel names.
