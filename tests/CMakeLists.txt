@@ -197,3 +197,10 @@ grtc_cli_test(console_bad_wait --stderr "^grtc-console: .*bad_script.txt:2: wait
 grtc_cli_test(console_unknown_command --stderr "^grtc-console: .*unknown_command.txt:2: rejected: unknown command 'frobnicate'" 2
   ${console_cli} --lcm-url memq:// --script ${CMAKE_CURRENT_SOURCE_DIR}/console/unknown_command.txt)
 grtc_cli_test(console_wait_times_out 1 ${console_cli} --lcm-url memq:// --script ${CMAKE_CURRENT_SOURCE_DIR}/console/wait_timeout.txt)
+
+# The worker on the command line.
+set(worker_cli $<TARGET_FILE:grtc-worker>)
+grtc_cli_test(worker_bad_heartbeat --stderr "^grtc-worker: --heartbeat-hz must be a positive number" 2
+  ${worker_cli} --heartbeat-hz 0 --lcm-url memq://)
+grtc_cli_test(worker_bad_url --stderr "^grtc-worker: LCM url 'udpm://999.1.1.1:1\\?ttl=0': '999.1.1.1' is not a multicast address" 2
+  ${worker_cli} --lcm-url udpm://999.1.1.1:1?ttl=0)

@@ -1,6 +1,8 @@
 #include "grtc/messaging/bus.h"
 
 #include <fmt/format.h>
+#include <arpa/inet.h>
+#include <netinet/in.h>
 #include <unistd.h>
 
 #include <chrono>
@@ -35,7 +37,26 @@ void logToStderr(const std::string& role) {
   spdlog::set_pattern(fmt::format("[%H:%M:%S.%e] {}: %^%l%$: %v", role));
 }
 
+namespace {
+
+// LCM prints its own complaint about a bad udpm address before failing; check
+// it here first so the user gets one line naming the url.
+void checkUdpmUrl(const std::string& url) {
+  const std::string scheme = "udpm://";
+  if (url.rfind(scheme, 0) != 0) return;
+  const std::string rest = url.substr(scheme.size());
+  const std::string hostport = rest.substr(0, rest.find('?'));
+  const std::string host = hostport.substr(0, hostport.find(':'));
+  in_addr addr{};
+  if (!host.empty() && (inet_pton(AF_INET, host.c_str(), &addr) != 1 || !IN_MULTICAST(ntohl(addr.s_addr))))
+    throw InputError(fmt::format("LCM url '{}': '{}' is not a multicast address (224.0.0.0 to 239.255.255.255)",
+                                 url, host));
+}
+
+}  // namespace
+
 std::shared_ptr<lcm::LCM> connect(const std::string& url) {
+  checkUdpmUrl(url);
   auto lcm = std::make_shared<lcm::LCM>(url);
   if (!lcm->good())
     throw InputError(fmt::format(
