@@ -32,20 +32,13 @@ struct Options {
 };
 
 nlohmann::json toJson(const planner::SessionResult& r, const coordinator::Coordinator& c, const Options& opt) {
-  return {{"success", r.success},
-          {"session_id", c.sessionId()},
-          {"log", c.logPath()},
-          {"source", opt.config.source},
-          {"seed", opt.config.session.seed},
-          {"race", opt.config.race},
-          {"planning_time_s", r.total_time_s},
-          {"guidance_time_s", r.guidance_time_s},
-          {"action_planning_time_s", r.action_planning_time_s},
-          {"reach_time_s", r.reach_time_s},
-          {"proposed_actions", r.proposed_actions},
-          {"successful_actions", r.successful_actions},
-          {"failure_reason", r.failure_reason.empty() ? nullptr : nlohmann::json(r.failure_reason)},
-          {"actions", planner::actionsJson(r)}};
+  nlohmann::json j = planner::sessionJson(r);
+  j.update({{"session_id", c.sessionId()},
+            {"log", c.logPath()},
+            {"source", opt.config.source},
+            {"seed", opt.config.session.seed},
+            {"race", opt.config.race}});
+  return j;
 }
 
 int run(Options& opt) {

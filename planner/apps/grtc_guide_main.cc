@@ -32,23 +32,14 @@ struct Options {
 };
 
 nlohmann::json toJson(const planner::SessionResult& r, const Options& opt) {
-  return {{"success", r.success},
-          {"scene", opt.scene},
-          {"source", opt.source},
-          {"planner", opt.planner},
-          {"seed", opt.seed},
-          {"time_limit_s", opt.time_limit_s},
-          {"push_time_limit_s", opt.push_time_limit_s},
-          {"planning_time_s", r.total_time_s},
-          {"guidance_time_s", r.guidance_time_s},
-          {"action_planning_time_s", r.action_planning_time_s},
-          {"reach_time_s", r.reach_time_s},
-          {"proposed_actions", r.proposed_actions},
-          {"successful_actions", r.successful_actions},
-          {"failure_reason", r.failure_reason.empty() ? nullptr : nlohmann::json(r.failure_reason)},
-          {"failures", r.failures},
-          {"actions", planner::actionsJson(r)},
-          {"num_controls", r.executed.controls.size()}};
+  nlohmann::json j = planner::sessionJson(r);
+  j.update({{"scene", opt.scene},
+            {"source", opt.source},
+            {"planner", opt.planner},
+            {"seed", opt.seed},
+            {"time_limit_s", opt.time_limit_s},
+            {"push_time_limit_s", opt.push_time_limit_s}});
+  return j;
 }
 
 int run(const Options& opt) {

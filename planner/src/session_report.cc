@@ -17,6 +17,20 @@ nlohmann::json actionsJson(const SessionResult& r) {
   return actions;
 }
 
+nlohmann::json sessionJson(const SessionResult& r) {
+  return {{"success", r.success},
+          {"planning_time_s", r.total_time_s},
+          {"guidance_time_s", r.guidance_time_s},
+          {"action_planning_time_s", r.action_planning_time_s},
+          {"reach_time_s", r.reach_time_s},
+          {"proposed_actions", r.proposed_actions},
+          {"successful_actions", r.successful_actions},
+          {"failure_reason", r.failure_reason.empty() ? nullptr : nlohmann::json(r.failure_reason)},
+          {"failures", r.failures},
+          {"actions", actionsJson(r)},
+          {"num_controls", r.executed.controls.size()}};
+}
+
 std::string sessionText(const SessionResult& r) {
   std::string out;
   for (const ActionRecord& a : r.actions)

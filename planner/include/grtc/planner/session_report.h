@@ -10,6 +10,11 @@
 
 namespace grtc::planner {
 
+/// The outcome fields every session tool reports: success, planning_time_s,
+/// guidance/action/reach times, proposed and successful actions,
+/// failure_reason (null on success), failures, actions, num_controls.
+nlohmann::json sessionJson(const SessionResult& r);
+
 /// One object per proposed action: action, success, failed_phase, reason, guidance_s, approach_s, push_s.
 nlohmann::json actionsJson(const SessionResult& r);
 
