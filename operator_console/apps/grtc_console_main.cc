@@ -87,6 +87,7 @@ int run(const Options& opt) {
   bus.subscribe<grtc_msgs::action_t>(ch::kSuggestion, [&model](const auto& m) { model.onSuggestion(m); });
   bus.subscribe<grtc_msgs::action_outcome_t>(ch::kActionOutcome,
                                              [&model](const auto& m) { model.onActionOutcome(m); });
+  bus.subscribe<grtc_msgs::bridge_status_t>(ch::kBridgeStatus, [&model](const auto& m) { model.onBridgeStatus(m); });
   std::signal(SIGINT, onSignal);
   std::signal(SIGTERM, onSignal);
   auto pump = [&bus](int ms) {

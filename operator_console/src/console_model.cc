@@ -45,6 +45,56 @@ std::string describeAction(const grtc_msgs::action_t& a) {
   return fmt::format("push {} to ({:.3f}, {:.3f})", a.object, a.target_x, a.target_y);
 }
 
+/// One piece of a status line. When the line is too wide, fields go in order
+/// of `keep` (lowest first); 0 is never dropped.
+struct LineField {
+  std::string text;
+  int keep = 0;
+  const char* gap = "  ";  ///< before this field
+};
+
+std::string joined(const std::vector<LineField>& fields) {
+  std::string line;
+  for (const auto& f : fields) line += (line.empty() ? "" : f.gap) + f.text;
+  return line;
+}
+
+/// Whole fields dropped rather than one cut in the middle; only a line whose
+/// essential fields do not fit is cut, with "..." so it does not look complete.
+std::string fitLine(std::vector<LineField> fields, size_t max_cols) {
+  std::string line = joined(fields);
+  while (line.size() > max_cols) {
+    auto drop = fields.end();  // the least important; of equals the later one
+    for (auto it = fields.begin(); it != fields.end(); ++it)
+      if (it->keep > 0 && (drop == fields.end() || it->keep <= drop->keep)) drop = it;
+    if (drop == fields.end()) break;
+    fields.erase(drop);
+    line = joined(fields);
+  }
+  if (line.size() > max_cols) line = max_cols > 3 ? line.substr(0, max_cols - 3) + "..." : line.substr(0, max_cols);
+  return line;
+}
+
+/// "s1/e3" -> "e3" for session s1: the coordinator's exec ids repeat the
+/// session, which the line says once.
+std::string withoutSession(const std::string& id, const std::string& session) {
+  if (session.empty() || id.rfind(session + "/", 0) != 0) return id;
+  return id.substr(session.size() + 1);
+}
+
+/// 0 for what would print as "-0.00".
+double forDisplay(double v, double resolution) { return std::abs(v) < 0.5 * resolution ? 0.0 : v; }
+
+const char* bridgeStateName(int8_t state) {
+  using B = grtc_msgs::bridge_status_t;
+  switch (state) {
+    case B::STATE_IDLE: return "IDLE";
+    case B::STATE_EXECUTING: return "EXECUTING";
+    case B::STATE_ESTOP: return "E-STOP LATCHED";
+    default: return "?";  // validate.cc lets no other state through
+  }
+}
+
 }  // namespace
 
 ConsoleModel::ConsoleModel(ActionSink on_action, CancelSink on_cancel, ConsoleOptions options, NowFn now)
@@ -117,6 +167,46 @@ void ConsoleModel::onActionOutcome(const grtc_msgs::action_outcome_t& m) {
                               m.success ? "done" : fmt::format("failed in {}: {}", m.failed_phase, m.reason));
   // A failure needs the operator's next move: say it where they look.
   message_ = m.success ? last_outcome_ : last_outcome_ + "; give another action";
+}
+
+void ConsoleModel::onBridgeStatus(const grtc_msgs::bridge_status_t& m) {
+  bridge_ = m;
+  bridge_received_s_ = now();  // the bridge's clock may be another machine's
+}
+
+std::string ConsoleModel::robotLine(double now_s, size_t max_cols) const {
+  using B = grtc_msgs::bridge_status_t;
+  if (!bridge_) return fitLine({{"robot: no bridge"}}, max_cols);
+  const B& b = *bridge_;
+  const double age_s = now_s - bridge_received_s_;
+  if (age_s > kBridgeSilentS)
+    return fitLine({{fmt::format("robot: bridge silent {:.0f} s", age_s)},
+                    {fmt::format("(last seen: {} {})", b.backend, bridgeStateName(b.state)), 1, " "}},
+                   max_cols);
+  // Order of what survives a narrow terminal: the state, whose robot it is,
+  // the execution's progress and health, then the counters.
+  std::vector<LineField> fields = {{"robot: " + b.backend}, {bridgeStateName(b.state)}};
+  if (b.state == B::STATE_ESTOP) fields.push_back({"(':estop reset' releases it)", 10, " "});
+  const std::string followed = sessionId();
+  if (!b.session_id.empty() && !followed.empty() && b.session_id != followed)
+    fields.push_back({"other session " + b.session_id, 70});
+  if (!b.exec_id.empty()) {
+    fields.push_back(
+        {fmt::format("exec {} {}/{}", withoutSession(b.exec_id, b.session_id), b.controls_done, b.controls_total), 60});
+    fields.push_back({fmt::format("twist ({:.2f}, {:.2f}, {:.2f})", forDisplay(b.twist[0], 0.01),
+                                  forDisplay(b.twist[1], 0.01), forDisplay(b.twist[2], 0.01)),
+                      45});
+    fields.push_back({fmt::format("dev {:.3f} m", b.deviation_m), 50});
+  }
+  fields.push_back({fmt::format("executed {} refused {}", b.executed, b.refused), 40});
+  if (!b.last_refusal.empty())
+    fields.push_back({fmt::format("(last: {})", withoutSession(b.last_refusal, b.session_id)), 30, " "});
+  return fitLine(std::move(fields), max_cols);
+}
+
+bool ConsoleModel::robotAlert(double now_s) const {
+  if (!bridge_) return false;  // no bridge at all is a setup without a robot, not an alarm
+  return now_s - bridge_received_s_ > kBridgeSilentS || bridge_->state == grtc_msgs::bridge_status_t::STATE_ESTOP;
 }
 
 std::string ConsoleModel::sessionId() const {

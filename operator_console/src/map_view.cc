@@ -51,7 +51,7 @@ std::string shortWorker(const std::string& worker_id) {
   return w;
 }
 
-void drawStatus(const ConsoleModel& m, Canvas& cv, int top) {
+void drawStatus(const ConsoleModel& m, Canvas& cv, int top, int cols) {
   const auto& st = m.status();
   if (st) {
     cv.text(top, fmt::format("session {}  {}  ({})  action {}: {}", st->session_id, st->state, st->source,
@@ -72,7 +72,9 @@ void drawStatus(const ConsoleModel& m, Canvas& cv, int top) {
   if (st && st->state == "failed" && !st->failure_reason.empty()) msg = "FAILED: " + st->failure_reason + "  " + msg;
   if (m.world()) msg += fmt::format("  [state {}{}]", m.world()->state_id,
                                     m.world()->violation.empty() ? "" : " " + m.world()->violation);
-  cv.text(top + 3, "> " + msg);
+  const double now = m.now();
+  cv.text(top + 3, m.robotLine(now, static_cast<size_t>(cols)), m.robotAlert(now) ? CellAttr::kAlert : CellAttr::kStatus);
+  cv.text(top + 4, "> " + msg);
   std::string input;
   switch (m.mode()) {
     case ConsoleModel::Mode::kCommand: input = ":" + m.commandLine() + "_"; break;
@@ -84,7 +86,7 @@ void drawStatus(const ConsoleModel& m, Canvas& cv, int top) {
       input = "? help  : command  0-9/Tab select  Enter choose  r reach  s suggest  c cancel  q quit";
       break;
   }
-  cv.text(top + 4, input, m.mode() == ConsoleModel::Mode::kBrowse ? CellAttr::kStatus : CellAttr::kCursor);
+  cv.text(top + 5, input, m.mode() == ConsoleModel::Mode::kBrowse ? CellAttr::kStatus : CellAttr::kCursor);
 }
 
 }  // namespace
@@ -121,7 +123,7 @@ Screen renderScreen(const ConsoleModel& m, int cols, int rows) {
   rows = std::max(rows, 1);
   Canvas cv(cols, rows);
   const int status_top = std::max(0, rows - kStatusRows);
-  drawStatus(m, cv, status_top);
+  drawStatus(m, cv, status_top, cols);
   if (m.helpShown()) {
     const auto help = m.helpLines();
     for (int r = 0; r < status_top && r < static_cast<int>(help.size()); ++r) cv.text(r, help[r], CellAttr::kNone);

@@ -35,6 +35,7 @@ class Terminal {
       init_pair(5, COLOR_MAGENTA, -1);  // cursor, disc
       init_pair(6, COLOR_CYAN, -1);    // gripper
       init_pair(7, COLOR_BLUE, -1);    // suggestion
+      init_pair(8, COLOR_WHITE, COLOR_RED);  // alert (e-stop latched, bridge silent)
     }
   }
   ~Terminal() { endwin(); }
@@ -53,6 +54,7 @@ attr_t cursesAttr(CellAttr a) {
     case CellAttr::kDisc: return color ? COLOR_PAIR(5) : A_DIM;
     case CellAttr::kGripper: return color ? COLOR_PAIR(6) : A_NORMAL;
     case CellAttr::kSuggestion: return (color ? COLOR_PAIR(7) : A_NORMAL) | A_BOLD;
+    case CellAttr::kAlert: return (color ? COLOR_PAIR(8) : A_REVERSE) | A_BOLD;
     case CellAttr::kStatus: case CellAttr::kNone: break;
   }
   return A_NORMAL;

@@ -3,7 +3,8 @@
 # scenes/bench/scene_02.xml, 2 grtc-worker, grtc-coordinator --source console,
 # on a udpm bus of its own port.
 #   console_e2e.sh BUILD_DIR SOURCE_DIR PORT
-# Checks: every object id of the scene is on screen; the push of
+# Checks: every object id of the scene is on screen; the robot line says
+# there is no bridge; the push of
 # scenes/guidance/scene_02.jsonl typed as ':push obj_2 1.487 -0.148' and a
 # reach ('r') make the session succeed (the coordinator exits 0).
 set -uo pipefail
@@ -49,11 +50,13 @@ for ((t = 0; t < 200; t++)); do
   sleep 0.1
 done
 [[ -n $ok ]] || fail "the console never showed the session waiting for guidance"
-map=$(screen | head -n 19)
+map=$(screen | head -n 18)  # above the 6 status lines
 for n in $(grep -o '<body name="obj_[0-9]*"' "$SRC/scenes/bench/scene_02.xml" | grep -o '[0-9]*'); do
   grep -q "$n" <<<"$map" || fail "object $n is not on the map"
 done
 grep -q "G0" <<<"$map" || fail "the goal is not marked"
+# No grtc-bridge on this bus: the robot line says so.
+screen | grep -q "^robot: no bridge" || fail "the robot line does not say 'robot: no bridge'"
 
 keys() { tmux -L "$TMUX_SOCK" send-keys -t console "$@"; }
 # The first action of scenes/guidance/scene_02.jsonl, typed.

@@ -295,5 +295,151 @@ TEST(ConsoleModelTest, BangEngagesTheEstopAndTheCommandResetsIt) {
   EXPECT_TRUE(f.sent.empty()) << "an e-stop is not an action";
 }
 
+// ---- the robot line (GRTC_BRIDGE_STATUS) ----
+
+constexpr size_t kWide = 200;  // room for every field
+
+/// A status as grtc-bridge publishes it: the fixture's session s1, idle.
+grtc_msgs::bridge_status_t bridgeStatus(int8_t state = grtc_msgs::bridge_status_t::STATE_IDLE) {
+  grtc_msgs::bridge_status_t b{};
+  b.backend = "sim";
+  b.state = state;
+  b.session_id = "s1";
+  return b;
+}
+
+/// Executing s1's third plan, 12 of 40 controls done.
+grtc_msgs::bridge_status_t executing() {
+  auto b = bridgeStatus(grtc_msgs::bridge_status_t::STATE_EXECUTING);
+  b.exec_id = "s1/e3";
+  b.controls_done = 12;
+  b.controls_total = 40;
+  b.twist[0] = 0.05;
+  b.twist[1] = -0.0004;  // must not show as -0.00
+  b.twist[2] = 0.0;
+  b.deviation_m = 0.0123;
+  b.executed = 2;
+  return b;
+}
+
+TEST(ConsoleModelTest, RobotLineWithoutABridge) {
+  ConsoleFixture f;
+  EXPECT_FALSE(f.model.bridgeStatus().has_value());
+  EXPECT_EQ(f.model.robotLine(f.clock_s, kWide), "robot: no bridge");
+  EXPECT_FALSE(f.model.robotAlert(f.clock_s)) << "no bridge is a setup without a robot, not an alarm";
+  f.clock_s += 60;  // never seen is not "silent"
+  EXPECT_EQ(f.model.robotLine(f.clock_s, kWide), "robot: no bridge");
+}
+
+TEST(ConsoleModelTest, RobotLineIdle) {
+  ConsoleFixture f;
+  auto b = bridgeStatus();
+  b.executed = 3;
+  f.model.onBridgeStatus(b);
+  EXPECT_EQ(f.model.robotLine(f.clock_s, kWide), "robot: sim  IDLE  executed 3 refused 0");
+  EXPECT_FALSE(f.model.robotAlert(f.clock_s));
+}
+
+TEST(ConsoleModelTest, RobotLineExecutingShowsProgressTwistAndDeviation) {
+  ConsoleFixture f;
+  f.model.onBridgeStatus(executing());
+  EXPECT_EQ(f.model.robotLine(f.clock_s, kWide),
+            "robot: sim  EXECUTING  exec e3 12/40  twist (0.05, 0.00, 0.00)  dev 0.012 m  executed 2 refused 0");
+  // The next heartbeat replaces it.
+  auto later = executing();
+  later.controls_done = 13;
+  f.model.onBridgeStatus(later);
+  EXPECT_NE(f.model.robotLine(f.clock_s, kWide).find("exec e3 13/40"), std::string::npos);
+  EXPECT_FALSE(f.model.robotAlert(f.clock_s));
+}
+
+TEST(ConsoleModelTest, RobotLineEstopLatchedIsAnAlert) {
+  ConsoleFixture f;
+  auto b = bridgeStatus(grtc_msgs::bridge_status_t::STATE_ESTOP);
+  b.executed = 1;
+  f.model.onBridgeStatus(b);
+  EXPECT_EQ(f.model.robotLine(f.clock_s, kWide),
+            "robot: sim  E-STOP LATCHED (':estop reset' releases it)  executed 1 refused 0");
+  EXPECT_TRUE(f.model.robotAlert(f.clock_s));
+  // Released: no longer an alert.
+  f.model.onBridgeStatus(bridgeStatus());
+  EXPECT_FALSE(f.model.robotAlert(f.clock_s));
+}
+
+TEST(ConsoleModelTest, RobotLineSaysSilentAfterTheWatchdogPeriod) {
+  ConsoleFixture f;
+  f.model.onBridgeStatus(executing());
+  f.clock_s += 1.4;  // under 1.5 s: still the status
+  EXPECT_NE(f.model.robotLine(f.clock_s, kWide).find("EXECUTING  exec e3"), std::string::npos);
+  EXPECT_FALSE(f.model.robotAlert(f.clock_s));
+  f.clock_s += 0.2;  // 1.6 s
+  EXPECT_EQ(f.model.robotLine(f.clock_s, kWide), "robot: bridge silent 2 s (last seen: sim EXECUTING)");
+  EXPECT_TRUE(f.model.robotAlert(f.clock_s));
+  f.clock_s += 10;
+  EXPECT_EQ(f.model.robotLine(f.clock_s, kWide), "robot: bridge silent 12 s (last seen: sim EXECUTING)");
+  // A heartbeat again: back to the status.
+  f.model.onBridgeStatus(bridgeStatus());
+  EXPECT_EQ(f.model.robotLine(f.clock_s, kWide), "robot: sim  IDLE  executed 0 refused 0");
+  EXPECT_FALSE(f.model.robotAlert(f.clock_s));
+}
+
+TEST(ConsoleModelTest, RobotLineShowsTheLastRefusal) {
+  ConsoleFixture f;
+  auto b = bridgeStatus();
+  b.executed = 3;
+  b.refused = 1;
+  b.last_refusal = "s1/e4: stale_start";
+  f.model.onBridgeStatus(b);
+  EXPECT_EQ(f.model.robotLine(f.clock_s, kWide), "robot: sim  IDLE  executed 3 refused 1 (last: e4: stale_start)");
+  // Another session's refused request keeps its session: it says whose it was.
+  b.refused = 2;
+  b.last_refusal = "s9/e1: other_session";
+  f.model.onBridgeStatus(b);
+  EXPECT_NE(f.model.robotLine(f.clock_s, kWide).find("refused 2 (last: s9/e1: other_session)"), std::string::npos);
+}
+
+TEST(ConsoleModelTest, RobotLineOfAnotherSessionStillShowsAndSaysSo) {
+  ConsoleFixture f;  // follows s1
+  auto b = executing();
+  b.session_id = "s2";
+  b.exec_id = "s2/e1";
+  f.model.onBridgeStatus(b);
+  ASSERT_TRUE(f.model.bridgeStatus().has_value());
+  EXPECT_EQ(f.model.robotLine(f.clock_s, kWide),
+            "robot: sim  EXECUTING  other session s2  exec e1 12/40  twist (0.05, 0.00, 0.00)  dev 0.012 m  "
+            "executed 2 refused 0");
+  // Also when the console follows a session given on the command line.
+  ConsoleOptions opt;
+  opt.session_id = "mine";
+  double clock_s = 5;
+  ConsoleModel pinned({}, {}, opt, [&] { return clock_s; });
+  pinned.onBridgeStatus(b);
+  EXPECT_NE(pinned.robotLine(clock_s, kWide).find("other session s2"), std::string::npos);
+  // A bridge that has no session yet is nobody's.
+  auto fresh = bridgeStatus();
+  fresh.session_id = "";
+  f.model.onBridgeStatus(fresh);
+  EXPECT_EQ(f.model.robotLine(f.clock_s, kWide), "robot: sim  IDLE  executed 0 refused 0");
+}
+
+TEST(ConsoleModelTest, RobotLineFitsTheWidth) {
+  ConsoleFixture f;
+  auto b = executing();
+  b.refused = 1;
+  b.last_refusal = "s1/e2: twist_limit";
+  f.model.onBridgeStatus(b);
+  // 80 columns: whole fields go, least important first (refusal, counters); the progress stays.
+  EXPECT_EQ(f.model.robotLine(f.clock_s, 80),
+            "robot: sim  EXECUTING  exec e3 12/40  twist (0.05, 0.00, 0.00)  dev 0.012 m");
+  EXPECT_EQ(f.model.robotLine(f.clock_s, 50), "robot: sim  EXECUTING  exec e3 12/40  dev 0.012 m");
+  // Narrower than the essentials: cut, and marked as cut.
+  const std::string narrow = f.model.robotLine(f.clock_s, 16);
+  EXPECT_EQ(narrow, "robot: sim  E...");
+  for (size_t cols : {0, 1, 3, 4, 20, 33, 79}) EXPECT_LE(f.model.robotLine(f.clock_s, cols).size(), cols) << cols;
+  // The e-stop's state survives where its hint does not.
+  f.model.onBridgeStatus(bridgeStatus(grtc_msgs::bridge_status_t::STATE_ESTOP));
+  EXPECT_EQ(f.model.robotLine(f.clock_s, 40), "robot: sim  E-STOP LATCHED");
+}
+
 }  // namespace
 }  // namespace grtc::console::test

@@ -110,6 +110,27 @@ TEST(MapViewTest, StatusAreaShowsTheSessionAndTheSuggestion) {
   EXPECT_NE(all.find("suggestion: push obj_2"), std::string::npos) << all;
 }
 
+TEST(MapViewTest, RobotLineInTheStatusAreaAlertWhenEstopLatched) {
+  ConsoleFixture f;
+  const int cols = 80, rows = 24;
+  const int robot_row = rows - kStatusRows + 3;  // after session, phase, workers
+  EXPECT_EQ(renderScreen(f.model, cols, rows).lines[robot_row].find("robot: no bridge"), 0u);
+  grtc_msgs::bridge_status_t b{};
+  b.backend = "sim";
+  b.state = grtc_msgs::bridge_status_t::STATE_ESTOP;
+  b.session_id = "s1";
+  f.model.onBridgeStatus(b);
+  const Screen s = renderScreen(f.model, cols, rows);
+  expectSize(s, cols, rows);
+  EXPECT_EQ(s.lines[robot_row].find("robot: sim  E-STOP LATCHED"), 0u) << joined(s);
+  EXPECT_EQ(s.attrs[robot_row][0], CellAttr::kAlert);
+  EXPECT_EQ(s.lines[robot_row + 1].find("> "), 0u) << "the message line follows";
+  // Reset: an ordinary status line again.
+  b.state = grtc_msgs::bridge_status_t::STATE_IDLE;
+  f.model.onBridgeStatus(b);
+  EXPECT_EQ(renderScreen(f.model, cols, rows).attrs[robot_row][0], CellAttr::kStatus);
+}
+
 TEST(MapViewTest, WaitingWithoutAScene) {
   ConsoleModel m({}, {});
   const Screen s = renderScreen(m, 80, 24);

@@ -1,12 +1,13 @@
 // The operator console's state and input handling, without a terminal or LCM.
 //
 // The model holds what the bus last said (scene, world state, session status,
-// the coordinator's suggestion) and turns the operator's keys and typed
-// commands into actions. Every action leaves through the ActionSink, after
-// validation against the scene (unknown object, the goal as a push object, a
-// target outside the shelf interior, a value that is not a number: a message
-// in the status line and nothing sent). The TUI (tui.h) and the scripted mode
-// (script_runner.h) are thin drivers around it; tests drive it directly.
+// the coordinator's suggestion, the robot bridge's status) and turns the
+// operator's keys and typed commands into actions. Every action leaves
+// through the ActionSink, after validation against the scene (unknown object,
+// the goal as a push object, a target outside the shelf interior, a value that
+// is not a number: a message in the status line and nothing sent). The TUI
+// (tui.h) and the scripted mode (script_runner.h) are thin drivers around it;
+// tests drive it directly.
 #pragma once
 
 #include <functional>
@@ -18,6 +19,7 @@
 #include "grtc/sim/scene.h"
 #include "grtc_msgs/action_outcome_t.hpp"
 #include "grtc_msgs/action_t.hpp"
+#include "grtc_msgs/bridge_status_t.hpp"
 #include "grtc_msgs/scene_t.hpp"
 #include "grtc_msgs/session_status_t.hpp"
 #include "grtc_msgs/world_state_t.hpp"
@@ -44,6 +46,11 @@ using CancelSink = std::function<void(const std::string& session_id)>;
 using EstopSink = std::function<void(bool engage)>;
 /// Monotonic seconds (injectable for tests).
 using NowFn = std::function<double()>;
+
+/// A bridge status older than this means the bridge is gone: 6 missed 4 Hz
+/// heartbeats, the same period after which the bridge's own watchdog stops
+/// the robot when the coordinator falls silent.
+inline constexpr double kBridgeSilentS = 1.5;
 
 struct ConsoleOptions {
   std::string session_id;  ///< follow only this session ("" = the latest one)
@@ -75,6 +82,8 @@ class ConsoleModel {
   void onActionOutcome(const grtc_msgs::action_outcome_t& m);
   /// The last outcome shown ("" before any).
   const std::string& lastOutcome() const { return last_outcome_; }
+  /// The robot bridge's heartbeat: kept whatever its session (it is the robot).
+  void onBridgeStatus(const grtc_msgs::bridge_status_t& m);
 
   // ---- from the operator ----
   /// '!' or `estop`: halt the robot (latched in the bridge); `estop reset` releases it.
@@ -95,6 +104,16 @@ class ConsoleModel {
   const std::optional<grtc_msgs::world_state_t>& world() const { return world_; }
   const std::optional<grtc_msgs::session_status_t>& status() const { return status_; }
   const std::optional<grtc_msgs::action_t>& suggestion() const { return suggestion_; }
+  const std::optional<grtc_msgs::bridge_status_t>& bridgeStatus() const { return bridge_; }
+  /// The status area's robot line at `now_s` (this model's clock), at most
+  /// `max_cols` characters: the least important fields go first, then the end
+  /// is cut ("..."). "robot: no bridge" before any status, "robot: bridge
+  /// silent N s" when the last one is older than kBridgeSilentS.
+  std::string robotLine(double now_s, size_t max_cols) const;
+  /// The robot needs the operator's eyes: e-stop latched, or the bridge silent.
+  bool robotAlert(double now_s) const;
+  /// The model's clock (receive times and the guidance clock use it).
+  double now() const { return now_(); }
   bool suggestionShown() const { return suggestion_shown_ && suggestion_.has_value(); }
   Mode mode() const { return mode_; }
   const std::string& selected() const { return selected_; }  ///< "" when none
@@ -136,7 +155,6 @@ class ConsoleModel {
   void enterTarget(const std::string& object);
   int worldIndex(const std::string& name) const;
   std::string objectAtCursor(double x, double y, double tolerance_m) const;
-  double now() const { return now_(); }
 
   ActionSink on_action_;
   CancelSink on_cancel_;
@@ -149,6 +167,8 @@ class ConsoleModel {
   std::optional<grtc_msgs::world_state_t> world_;
   std::optional<grtc_msgs::session_status_t> status_;
   std::optional<grtc_msgs::action_t> suggestion_;
+  std::optional<grtc_msgs::bridge_status_t> bridge_;
+  double bridge_received_s_ = 0;  ///< now() when bridge_ arrived
   bool suggestion_shown_ = false;
 
   Mode mode_ = Mode::kBrowse;

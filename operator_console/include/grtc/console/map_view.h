@@ -21,7 +21,8 @@
 
 namespace grtc::console {
 
-enum class CellAttr : unsigned char { kNone, kWall, kObject, kGoal, kSelected, kCursor, kDisc, kGripper, kSuggestion, kStatus };
+/// kAlert: what must not be overlooked (the robot line when its e-stop is latched or the bridge is silent).
+enum class CellAttr : unsigned char { kNone, kWall, kObject, kGoal, kSelected, kCursor, kDisc, kGripper, kSuggestion, kStatus, kAlert };
 
 struct Screen {
   std::vector<std::string> lines;               ///< exactly rows lines of exactly cols characters
@@ -40,8 +41,8 @@ struct MapGeometry {
   void toWorld(int col, int row, double& x, double& y) const;
 };
 
-/// Lines at the bottom for the status (session, phase, workers, message, input).
-inline constexpr int kStatusRows = 5;
+/// Lines at the bottom for the status (session, phase, workers, robot, message, input).
+inline constexpr int kStatusRows = 6;
 
 MapGeometry mapGeometry(const ConsoleModel& model, int cols, int rows);
 Screen renderScreen(const ConsoleModel& model, int cols, int rows);
