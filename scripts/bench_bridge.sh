@@ -6,6 +6,7 @@
 #   scripts/bench_bridge.sh [--scenes "01 02 ..."] [--approaches "rrt kpiece grtc-heuristic guided"]
 #                           [--loops "closed open"] [--perturbation strong] [--seeds N]
 #                           [--time-limit 60] [--push-time-limit 10] [--workers N] [--out DIR]
+#                           [--margins "CLEARANCE DEPTH LATERAL"]
 #
 # Every session is a fresh system of real processes on a udpm port of its own:
 # grtc-sim --executor bridge, grtc-bridge --backend sim, N workers and a
@@ -16,6 +17,9 @@
 #   guided           the operator's guidance of scenes/operator/scene_NN.txt
 #                    through grtc-console --script (the same pushes whatever
 #                    happens: a scripted operator does not adapt)
+# --margins: the coordinator's --shelf-clearance, --grasp-margin and
+# --grasp-lateral-margin in metres (default "0 0 0": the paper's rules);
+# sessions with margins are keyed and tabled apart from those without.
 # closed: the bridge stops on a 5 cm deviation and the coordinator re-plans
 # from the observed state; open: plans run to the end (--open-loop on both).
 # Results (one JSON line per session) go to OUT/results.jsonl; finished
@@ -33,6 +37,7 @@ PUSH_TIME_LIMIT=10
 WORKERS=$(nproc)
 OUT=results/bridge
 PORT_BASE=7900
+MARGINS="0 0 0"
 while (($#)); do
   case "$1" in
     --scenes) SCENES=$2; shift 2 ;;
@@ -44,11 +49,19 @@ while (($#)); do
     --push-time-limit) PUSH_TIME_LIMIT=$2; shift 2 ;;
     --workers) WORKERS=$2; shift 2 ;;
     --out) OUT=$2; shift 2 ;;
+    --margins) MARGINS=$2; shift 2 ;;
     *) echo "bench_bridge.sh: unknown option '$1' (see the comment at the top)" >&2; exit 2 ;;
   esac
 done
 [[ $SEEDS =~ ^[1-9][0-9]*$ ]] || { echo "bench_bridge.sh: --seeds must be a positive integer, got '$SEEDS'" >&2; exit 2; }
 [[ $WORKERS =~ ^[1-9][0-9]*$ ]] || { echo "bench_bridge.sh: --workers must be a positive integer, got '$WORKERS'" >&2; exit 2; }
+read -r CLEARANCE DEPTH_MARGIN LATERAL_MARGIN EXTRA <<<"$MARGINS"
+for m in "$CLEARANCE" "$DEPTH_MARGIN" "$LATERAL_MARGIN"; do
+  [[ $m =~ ^[0-9]*\.?[0-9]+$ && -z ${EXTRA:-} ]] ||
+    { echo "bench_bridge.sh: --margins must be three numbers in metres, got '$MARGINS'" >&2; exit 2; }
+done
+MARGIN_TAG=""
+if [[ $MARGINS != "0 0 0" ]]; then MARGIN_TAG="/m${CLEARANCE}-${DEPTH_MARGIN}-${LATERAL_MARGIN}"; fi
 for a in $APPROACHES; do
   [[ $a =~ ^(rrt|kpiece|grtc-heuristic|guided)$ ]] || { echo "bench_bridge.sh: --approaches: unknown '$a'" >&2; exit 2; }
 done
@@ -84,7 +97,7 @@ for s in $SCENES; do
     for l in $LOOPS; do
       for ((seed = 1; seed <= SEEDS; seed++)); do
         n=$((n + 1))
-        key="scene_$s/$a/$l/$seed"
+        key="scene_$s/$a/$l/$seed$MARGIN_TAG"
         if grep -q "\"key\": \"$key\"" "$RESULTS"; then continue; fi
         run=$OUT/runs/$(tr / _ <<<"$key")
         rm -rf "$run"
@@ -92,7 +105,8 @@ for s in $SCENES; do
         export LCM_DEFAULT_URL="udpm://239.255.76.91:$((PORT_BASE + n % 50))?ttl=0"
         bridge_flags=(--backend sim --perturbation "$PERTURBATION" --seed "$seed")
         coord_flags=(--executor bridge --seed "$seed" --time-limit "$TIME_LIMIT" --push-time-limit "$PUSH_TIME_LIMIT"
-          --min-workers "$WORKERS" --log-dir "$run" --session-id "${key//\//-}" --json)
+          --min-workers "$WORKERS" --log-dir "$run" --session-id "${key//\//-}" --json
+          --shelf-clearance "$CLEARANCE" --grasp-margin "$DEPTH_MARGIN" --grasp-lateral-margin "$LATERAL_MARGIN")
         if [[ $l == open ]]; then bridge_flags+=(--open-loop); coord_flags+=(--open-loop); fi
         case $a in
           rrt | kpiece) coord_flags+=(--source none --planner "$a" --no-direct) ;;
@@ -115,9 +129,9 @@ for s in $SCENES; do
         status=0
         "$BIN"/planner/grtc-coordinator "${coord_flags[@]}" >"$run/result.json" 2>"$run/coordinator.log" || status=$?
         stop_all
-        python3 - "$run/result.json" "$key" "$s" "$a" "$l" "$seed" "$PERTURBATION" "$status" "$run/bridge.log" >>"$RESULTS" <<'EOF'
+        python3 - "$run/result.json" "$key" "$s" "$a" "$l" "$seed" "$PERTURBATION" "$status" "$run/bridge.log" "$MARGINS" >>"$RESULTS" <<'EOF'
 import json, re, sys
-path, key, scene, approach, loop, seed, perturbation, status, bridge_log = sys.argv[1:]
+path, key, scene, approach, loop, seed, perturbation, status, bridge_log, margins = sys.argv[1:]
 try:
     r = json.load(open(path))
 except Exception as e:
@@ -127,7 +141,7 @@ for line in open(bridge_log, errors="replace"):
     if ": stopped: " in line and "observed state adopted" in line:  # one line per stopped execution
         stopped += 1
 print(json.dumps({"key": key, "scene": scene, "approach": approach, "loop": loop, "seed": int(seed),
-                  "perturbation": perturbation, "exit": int(status), "outcome": r.get("outcome"),
+                  "perturbation": perturbation, "margins": margins, "exit": int(status), "outcome": r.get("outcome"),
                   "failure_reason": r.get("failure_reason"), "time_s": r.get("planning_time_s"),
                   "failed_executions": r.get("failed_executions"), "bridge_stops": stopped}))
 EOF
@@ -137,11 +151,11 @@ EOF
   done
 done
 
-python3 - "$RESULTS" "$OUT/table.md" "$PERTURBATION" "$TIME_LIMIT" <<'EOF'
+python3 - "$RESULTS" "$OUT/table.md" "$PERTURBATION" "$TIME_LIMIT" "$MARGINS" <<'EOF'
 import json, sys, collections
-results, out, perturbation, limit = sys.argv[1:]
+results, out, perturbation, limit, margins = sys.argv[1:]
 rows = [json.loads(l) for l in open(results) if l.strip()]
-rows = [r for r in rows if r["perturbation"] == perturbation]
+rows = [r for r in rows if r["perturbation"] == perturbation and r.get("margins", "0 0 0") == margins]
 order = ["rrt", "kpiece", "grtc-heuristic", "guided"]
 groups = collections.OrderedDict()
 for a in order:
@@ -156,7 +170,8 @@ for (a, l), g in groups.items():
     lines.append("| %s | %s | %d | %d | %d | %d | %d | %s |" % (
         a, l, len(g), c["success"], c["planning_failure"], c["execution_failure"] + c["error"],
         sum(r["bridge_stops"] for r in g), "%.1f" % (sum(ok) / len(ok)) if ok else "-"))
-text = "Perturbation `%s`, T_overall %s s.\n\n" % (perturbation, limit) + "\n".join(lines) + "\n"
+text = "Perturbation `%s`, T_overall %s s, margins (shelf clearance, grasp depth, grasp lateral) %s m.\n\n" % (
+    perturbation, limit, margins) + "\n".join(lines) + "\n"
 open(out, "w").write(text)
 print(text)
 EOF

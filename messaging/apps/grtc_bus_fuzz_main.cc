@@ -185,6 +185,24 @@ Recipe<gm::plan_request_t> requestRecipe() {
            [](Rng& rng, R& m) { m.goal_bias = badDouble(rng); }, [](Rng&, R& m) { m.seed = -1; }}};
 }
 
+// The plain request's recipe, nested, plus the margins.
+Recipe<gm::margined_plan_request_t> marginedRequestRecipe() {
+  using M = gm::margined_plan_request_t;
+  const Recipe<gm::plan_request_t> inner = requestRecipe();
+  Recipe<M> r;
+  r.plausible = [inner](Rng& rng, M& m) {
+    inner.plausible(rng, m.request);
+    m.shelf_clearance_m = rng.in(0, 0.02);
+    m.grasp_depth_margin_m = rng.in(0, 0.01), m.grasp_lateral_margin_m = rng.in(0, 0.004);
+  };
+  for (const auto& g : inner.grow) r.grow.push_back([g](M& m) { g(m.request); });
+  for (const auto& s : inner.spoil) r.spoil.push_back([s](Rng& rng, M& m) { s(rng, m.request); });
+  r.spoil.push_back([](Rng& rng, M& m) { m.shelf_clearance_m = badDouble(rng); });
+  r.spoil.push_back([](Rng& rng, M& m) { m.grasp_depth_margin_m = badDouble(rng); });
+  r.spoil.push_back([](Rng&, M& m) { m.grasp_lateral_margin_m = -0.01; });
+  return r;
+}
+
 Recipe<gm::plan_progress_t> progressRecipe() {
   using P = gm::plan_progress_t;
   return {[](Rng& rng, P& m) {
@@ -386,6 +404,7 @@ std::vector<ChannelFuzzer> allChannels() {
           fuzzerFor(ch::kAction, actionRecipe()),
           fuzzerFor(ch::kSuggestion, actionRecipe()),
           fuzzerFor(ch::kPlanRequest, requestRecipe()),
+          fuzzerFor(ch::kPlanRequestMargined, marginedRequestRecipe()),
           fuzzerFor(ch::kPlanProgress, progressRecipe()),
           fuzzerFor(ch::kPlanResult, resultRecipe()),
           fuzzerFor(ch::kPlanCancel, cancelRecipe()),

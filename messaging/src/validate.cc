@@ -137,6 +137,21 @@ std::string problemIn(const grtc_msgs::plan_request_t& m) {
   return c.why();
 }
 
+std::string problemIn(const grtc_msgs::margined_plan_request_t& m) {
+  Check c;
+  c.header(m.header);
+  if (!c.ok()) return c.why();
+  grtc_msgs::plan_request_t request = m.request;
+  request.header = m.header;
+  if (std::string why = problemIn(request); !why.empty()) return "request." + why;
+  // The scene decides how much grasp margin fits (planner::goalFor); these
+  // bounds only keep the numbers sane.
+  c.nonNegative(m.shelf_clearance_m, "shelf_clearance_m", 0.05);
+  c.nonNegative(m.grasp_depth_margin_m, "grasp_depth_margin_m", 0.05);
+  c.nonNegative(m.grasp_lateral_margin_m, "grasp_lateral_margin_m", 0.05);
+  return c.why();
+}
+
 std::string problemIn(const grtc_msgs::plan_progress_t& m) {
   Check c;
   c.header(m.header).nonEmpty(m.request_id, "request_id").nonEmpty(m.worker_id, "worker_id").text(m.session_id, "session_id");

@@ -40,7 +40,10 @@ nlohmann::json toJson(const planner::SessionResult& r, const coordinator::Coordi
             {"seed", opt.config.session.seed},
             {"race", opt.config.race},
             {"executor", opt.config.executor},
-            {"closed_loop", opt.config.session.replan_after_execution}});
+            {"closed_loop", opt.config.session.replan_after_execution},
+            {"shelf_clearance_m", opt.config.session.shelf_clearance_m},
+            {"grasp_depth_margin_m", opt.config.session.grasp_depth_margin_m},
+            {"grasp_lateral_margin_m", opt.config.session.grasp_lateral_margin_m}});
   return j;
 }
 
@@ -101,6 +104,15 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   app.add_flag("--open-loop", opt.open_loop,
                "with a bridge: a reach that fails in execution ends the session (default: re-plan from the observed state)");
+  app.add_option("--shelf-clearance", c.session.shelf_clearance_m,
+                 "plans keep the robot this far from the walls, m (for a robot: its pose is known to a few mm)")
+      ->capture_default_str();
+  app.add_option("--grasp-margin", c.session.grasp_depth_margin_m,
+                 "the reach ends with the goal this far inside palm face and fingertips, m")
+      ->capture_default_str();
+  app.add_option("--grasp-lateral-margin", c.session.grasp_lateral_margin_m,
+                 "... and this much nearer the middle of the finger gap, m")
+      ->capture_default_str();
   app.add_option("--time-limit", c.session.overall_time_s, "T_overall, seconds")->capture_default_str();
   app.add_option("--push-time-limit", c.session.pushing_time_s, "T_pushing, seconds")->capture_default_str();
   app.add_option("--seed", c.session.seed, "session seed (each subproblem derives its own)")->capture_default_str();

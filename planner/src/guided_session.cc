@@ -24,6 +24,9 @@ void validate(const GuidedConfig& c) {
   positive(c.pushing_time_s, "push time limit");
   positive(c.target_diameter_m, "target diameter");
   if (c.max_actions < 1) throw InputError(fmt::format("max actions must be at least 1, got {}", c.max_actions));
+  if (!(c.shelf_clearance_m >= 0 && c.shelf_clearance_m <= kMaxShelfClearanceM))
+    throw InputError(
+        fmt::format("shelf clearance must be in [0, {}] m, got {}", kMaxShelfClearanceM, c.shelf_clearance_m));
 }
 
 void append(Plan& to, const Plan& from) {
@@ -31,11 +34,18 @@ void append(Plan& to, const Plan& from) {
   to.durations_s.insert(to.durations_s.end(), from.durations_s.begin(), from.durations_s.end());
 }
 
+// The rules plans keep (approach states, retreats, every subproblem).
+sim::ValidityLimits planningLimits(const GuidedConfig& config) {
+  sim::ValidityLimits limits;
+  limits.shelf_clearance_m = config.shelf_clearance_m;
+  return limits;
+}
+
 class Session {
  public:
   Session(const std::shared_ptr<const sim::Scene>& scene, const sim::Snapshot& start, ActionSource& source,
           const GuidedConfig& config, const SessionProgressFn& progress, const SessionBackends& backends)
-      : scene_(scene), world_(scene), source_(source), config_(config), progress_(progress),
+      : scene_(scene), world_(scene, planningLimits(config)), source_(source), config_(config), progress_(progress),
         local_solver_(scene), solver_(backends.solver ? *backends.solver : local_solver_),
         executor_(backends.executor ? *backends.executor : predicted_), should_stop_(backends.should_stop) {
     world_.restore(start);
@@ -107,6 +117,11 @@ class Session {
                                reach ? "reach the goal" : describe(action));
     sub.config.seed = subproblemSeed(config_.seed, index, kind);
     sub.config.try_direct = config_.try_direct && !config_.sample_only.count(kind);
+    sub.config.limits = planningLimits(config_);
+    if (reach) {
+      sub.grasp.depth_margin_m = config_.grasp_depth_margin_m;
+      sub.grasp.lateral_margin_m = config_.grasp_lateral_margin_m;
+    }
     return sub;
   }
 
@@ -221,8 +236,9 @@ class Session {
     last_execution_failure_ = reason;
     ++result_.failed_executions;
     world_.restore(result_.final_state);
+    // A robot nearer the wall than plans keep it is not a failure of the world.
     const sim::Violation v = world_.checkState();
-    if (v != sim::Violation::kNone) terminal_failure_ = std::string(sim::violationName(v));
+    if (v != sim::Violation::kNone && v != sim::Violation::kRobotNearShelf) terminal_failure_ = std::string(sim::violationName(v));
     else if (isViolationName(reason)) terminal_failure_ = reason;
     return false;
   }
@@ -315,6 +331,10 @@ SessionResult runGuidedSession(const std::shared_ptr<const sim::Scene>& scene, c
   if (static_cast<int>(start.size()) != scene->snapshotSize())
     throw InputError(fmt::format("start snapshot has {} values, scene {} needs {}", start.size(),
                                  scene->label(), scene->snapshotSize()));
+  sim::GraspTolerance grasp;
+  grasp.depth_margin_m = config.grasp_depth_margin_m;
+  grasp.lateral_margin_m = config.grasp_lateral_margin_m;
+  validateGraspTolerance(*scene, grasp);
   return Session(scene, start, source, config, progress, backends).run();
 }
 

@@ -62,6 +62,9 @@ void validate(const RtcConfig& c) {
   positive(c.space.projection_cell_m, "KPIECE cell size");
   if (!(c.goal_bias >= 0 && c.goal_bias <= 1))
     throw InputError(fmt::format("goal bias must be in [0, 1], got {}", c.goal_bias));
+  if (!(c.limits.shelf_clearance_m >= 0 && c.limits.shelf_clearance_m <= kMaxShelfClearanceM))
+    throw InputError(fmt::format("shelf clearance must be in [0, {}] m, got {}", kMaxShelfClearanceM,
+                                 c.limits.shelf_clearance_m));
 }
 
 void seedOmpl(unsigned seed) {
@@ -70,12 +73,14 @@ void seedOmpl(unsigned seed) {
   ompl::RNG::setSeed(static_cast<std::uint_fast32_t>(seed % 0xFFFFFFFEu) + 1u);
 }
 
-GoalSpec reachGoal() {
+GoalSpec reachGoal(const sim::GraspTolerance& margins) {
   GoalSpec spec{[](const ob::SpaceInformationPtr& si, const ob::State* start) -> ob::GoalPtr {
                   return std::make_shared<GraspGoal>(si, start);
                 },
                 [](const sim::World& w) { return w.goalReached(); },
                 {}};
+  if (margins.depth_margin_m > 0 || margins.lateral_margin_m > 0)
+    spec.direct_preferred = [margins](const sim::World& w) { return w.graspStatus(margins).reached(); };
   spec.direct_paths = [](const sim::World& w) {
     const sim::Scene& scene = w.scene();
     const Pose2 goal = w.objectPose(scene.goalIndex());
@@ -135,24 +140,30 @@ PlanResult planRtc(const std::shared_ptr<const sim::Scene>& scene, const sim::Sn
   seedOmpl(config.seed);
   // This call's own physics world: straight paths, the planner's propagation
   // and verification all run in it.
-  auto world_ptr = std::make_shared<sim::World>(scene);
+  auto world_ptr = std::make_shared<sim::World>(scene, config.limits);
   sim::World& world = *world_ptr;
   world.restore(start);
 
   if (config.try_direct && goal.direct_paths) {
     const auto t_direct = std::chrono::steady_clock::now();
-    for (const BasePath& path : goal.direct_paths(world)) {
-      Plan plan = drivePath(world, start, path, config.bounds, config.control_duration_s, goal.reached,
-                            goal.direct_stops_at_goal);
-      if (plan.controls.empty()) continue;
-      PlanResult result;
-      result.resim = resimulate(world, start, plan, goal.reached);
-      if (!result.resim.ok()) continue;
-      result.plan = std::move(plan);
-      result.success = result.exact = result.verified = result.direct = true;
-      result.stats.physics_steps = world.stepCount();
-      result.planning_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_direct).count();
-      return result;
+    std::vector<const WorldGoalTest*> stops;
+    if (goal.direct_preferred) stops.push_back(&goal.direct_preferred);
+    stops.push_back(&goal.reached);
+    const std::vector<BasePath> paths = goal.direct_paths(world);
+    for (const WorldGoalTest* stop : stops) {
+      for (const BasePath& path : paths) {
+        Plan plan = drivePath(world, start, path, config.bounds, config.control_duration_s, *stop,
+                              goal.direct_stops_at_goal);
+        if (plan.controls.empty()) continue;
+        PlanResult result;
+        result.resim = resimulate(world, start, plan, goal.reached);
+        if (!result.resim.ok()) continue;
+        result.plan = std::move(plan);
+        result.success = result.exact = result.verified = result.direct = true;
+        result.stats.physics_steps = world.stepCount();
+        result.planning_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_direct).count();
+        return result;
+      }
     }
   }
 

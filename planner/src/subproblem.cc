@@ -23,11 +23,27 @@ std::optional<SubproblemKind> parseSubproblemKind(std::string_view name) {
   return std::nullopt;
 }
 
+void validateGraspTolerance(const sim::Scene& scene, const sim::GraspTolerance& t) {
+  const sim::GripperGeometry& g = scene.gripper();
+  const double r = scene.goal().footprint_radius_m;
+  const double depth_room = 0.5 * ((g.tip_x_m - g.palm_x_m + t.lateral_play_m) - 2 * r);
+  const double lateral_room = g.inner_half_gap_m + t.lateral_play_m - r;
+  if (!(t.depth_margin_m >= 0 && t.depth_margin_m < depth_room))
+    throw InputError(fmt::format("grasp depth margin {} m: must be in [0, {:.4f}) m for the gripper of scene {}",
+                                 t.depth_margin_m, depth_room, scene.label()));
+  if (!(t.lateral_margin_m >= 0 && t.lateral_margin_m < lateral_room))
+    throw InputError(fmt::format("grasp lateral margin {} m: must be in [0, {:.4f}) m for the gripper of scene {}",
+                                 t.lateral_margin_m, lateral_room, scene.label()));
+}
+
 std::optional<GoalSpec> goalFor(const std::shared_ptr<const sim::Scene>& scene, const Subproblem& sub) {
   if (static_cast<int>(sub.start.size()) != scene->snapshotSize())
     throw InputError(fmt::format("start snapshot has {} values, scene {} needs {}", sub.start.size(),
                                  scene->label(), scene->snapshotSize()));
-  if (sub.kind == SubproblemKind::kReach) return reachGoal();
+  if (sub.kind == SubproblemKind::kReach) {
+    validateGraspTolerance(*scene, sub.grasp);
+    return reachGoal(sub.grasp);
+  }
   const int object = scene->objectIndex(sub.action.object);
   if (object < 0 || object == scene->goalIndex())
     throw InputError(fmt::format("{} subproblem: '{}' is not a movable non-goal object of scene {}",
@@ -36,7 +52,7 @@ std::optional<GoalSpec> goalFor(const std::shared_ptr<const sim::Scene>& scene, 
     requirePositive(sub.target_radius_m, "push target radius");
     return pushGoal(object, sub.action.x, sub.action.y, sub.target_radius_m);
   }
-  sim::World world(scene);
+  sim::World world(scene, sub.config.limits);
   world.restore(sub.start);
   const auto candidates = approachStates(world, object, sub.action.x, sub.action.y);
   if (candidates.empty()) return std::nullopt;

@@ -317,11 +317,14 @@ void Bridge::runTick(Execution& e) {
   // Deviation: the largest planar position error, base or any object.
   const Pose2 base = expected_->robotPose();
   double deviation = std::hypot(seen->robot[0] - base.x, seen->robot[1] - base.y);
+  std::string worst = "robot";
   for (size_t i = 0; i < seen->objects.size() && i < scene_->objects().size(); ++i) {
     const Pose2 p = expected_->objectPose(static_cast<int>(i));
-    deviation = std::max(deviation, std::hypot(seen->objects[i].x - p.x, seen->objects[i].y - p.y));
+    const double d = std::hypot(seen->objects[i].x - p.x, seen->objects[i].y - p.y);
+    if (d > deviation) deviation = d, worst = scene_->objects()[i].name;
   }
-  e.max_deviation_m = std::max(e.max_deviation_m, deviation);
+  if (deviation > e.max_deviation_m) e.max_deviation_m = deviation, e.max_deviation_body = worst;
+  e.last_seen = seen;
   stats_.max_deviation_m = std::max(stats_.max_deviation_m, deviation);
   if (config_.deviation_limit_m > 0 && deviation > config_.deviation_limit_m) {
     spdlog::warn("exec {}: observed state {:.3f} m from the plan's expected state (limit {:.3f}) at {:.2f} s",
@@ -353,6 +356,20 @@ void Bridge::stop(const std::string& reason) {
   if (e.settle_left_s <= 0) settleTick(e);
 }
 
+// Where the goal sits in the gripper, as planned and as last seen: what
+// tells a missed grasp's cause (too shallow, off to a side) at a glance.
+std::string Bridge::goalInGripper(const Execution& e) const {
+  if (!e.last_seen || e.last_seen->objects.size() != scene_->objects().size()) return "";
+  const int g = scene_->goalIndex();
+  const sim::GraspStatus planned = expected_->graspStatus();
+  const Observation& o = *e.last_seen;
+  const sim::GraspStatus seen = sim::graspStatusOf(*scene_, {o.robot[0], o.robot[1], o.robot[2]},
+                                                   o.objects[g].x, o.objects[g].y);
+  return fmt::format("; goal in the gripper frame: planned depth {:.3f} lateral {:.3f} m{}, seen {:.3f} {:.3f} m{}",
+                     planned.depth_m, planned.lateral_m, planned.reached() ? " (grasped)" : "", seen.depth_m,
+                     seen.lateral_m, seen.reached() ? " (grasped)" : "");
+}
+
 void Bridge::settleTick(Execution& e) {
   // Held still while what was set moving comes to rest, so the observation
   // is of a world at rest (an observation carries no velocities).
@@ -373,8 +390,9 @@ void Bridge::settleTick(Execution& e) {
   s.reason = e.end_reason;
   ++stats_.executed;
   if (!e.end_reason.empty()) ++stats_.stopped;
-  spdlog::info("exec {} '{}': {} of motion, largest deviation {:.3f} m", execName(s.session_id, s.exec_id), e.label,
-               fmt::format("{:.2f} s", e.motion_s), e.max_deviation_m);
+  spdlog::info("exec {} '{}': {} of motion, largest deviation {:.3f} m ({}){}", execName(s.session_id, s.exec_id),
+               e.label, fmt::format("{:.2f} s", e.motion_s), e.max_deviation_m,
+               e.max_deviation_body.empty() ? "-" : e.max_deviation_body, goalInGripper(e));
   const int64_t based_on = e.start_state_id;
   active_.reset();
   observeAndReport(s, based_on);

@@ -20,9 +20,10 @@ GraspStatus graspStatusOf(const Scene& scene, const Pose2& robot_base, double go
   st.lateral_m = -s * dx + c * dy;
   const GripperGeometry& gg = scene.gripper();
   const double r = scene.goal().footprint_radius_m;
-  st.laterally_inside = std::abs(st.lateral_m) + r <= gg.inner_half_gap_m + tol.lateral_play_m;
-  st.depth_inside =
-      st.depth_m - r >= gg.palm_x_m - tol.lateral_play_m && st.depth_m + r <= gg.tip_x_m;
+  st.laterally_inside =
+      std::abs(st.lateral_m) + r <= gg.inner_half_gap_m + tol.lateral_play_m - tol.lateral_margin_m;
+  st.depth_inside = st.depth_m - r >= gg.palm_x_m - tol.lateral_play_m + tol.depth_margin_m &&
+                    st.depth_m + r <= gg.tip_x_m - tol.depth_margin_m;
   return st;
 }
 

@@ -15,6 +15,7 @@ std::string_view violationName(Violation v) {
     case Violation::kObjectLeftShelf: return "object_left_shelf";
     case Violation::kObjectTipped: return "object_tipped";
     case Violation::kPhysicsUnstable: return "physics_unstable";
+    case Violation::kRobotNearShelf: return "robot_near_shelf";
   }
   return "unknown";
 }
@@ -23,6 +24,11 @@ World::World(std::shared_ptr<const Scene> scene, ValidityLimits limits)
     : scene_(std::move(scene)), limits_(limits) {
   data_ = mj_makeData(scene_->model());
   if (!data_) throw std::runtime_error("mj_makeData failed (out of memory?)");
+  for (int g = 0; g < model()->ngeom; ++g) {
+    if (model()->geom_type[g] != mjGEOM_BOX) continue;
+    if (scene_->geomRole(g) == GeomRole::kRobot) robot_boxes_.push_back(g);
+    if (scene_->geomRole(g) == GeomRole::kStatic) static_boxes_.push_back(g);
+  }
   reset();
 }
 
@@ -77,8 +83,10 @@ Violation World::step() {
     bad_qacc_warnings_ = warnings;
     return Violation::kPhysicsUnstable;
   }
-  // Contacts were found at the start of the step; positions are post-step.
+  // Contacts (and the geom poses the clearance rule reads) are of the start
+  // of the step; positions are post-step.
   if (Violation v = checkContacts(); v != Violation::kNone) return v;
+  if (Violation v = checkClearance(); v != Violation::kNone) return v;
   return checkPositions();
 }
 
@@ -115,6 +123,7 @@ Violation World::checkState() {
   mj_forward(model(), data_);
   mju_copy(data_->qacc_warmstart, warmstart_scratch_.data(), nv);
   if (Violation v = checkContacts(); v != Violation::kNone) return v;
+  if (Violation v = checkClearance(); v != Violation::kNone) return v;
   return checkPositions();
 }
 
@@ -125,6 +134,73 @@ Violation World::checkContacts() const {
     const bool robot_static = (a == GeomRole::kRobot && b == GeomRole::kStatic) ||
                               (a == GeomRole::kStatic && b == GeomRole::kRobot);
     if (robot_static && con.dist < 0) return Violation::kRobotTouchesShelf;
+  }
+  return Violation::kNone;
+}
+
+namespace {
+
+/// An oriented box: centre, axes (world frame), half extents.
+struct Obb {
+  double c[3];
+  double axis[3][3];  ///< axis[k] is the box's k-th local axis in the world
+  double half[3];
+};
+
+Obb obbOf(const mjModel* m, const mjData* d, int g, double grow) {
+  Obb b;
+  for (int k = 0; k < 3; ++k) {
+    b.c[k] = d->geom_xpos[3 * g + k];
+    b.half[k] = m->geom_size[3 * g + k] + grow;
+    // geom_xmat is row-major; its columns are the local axes.
+    for (int r = 0; r < 3; ++r) b.axis[k][r] = d->geom_xmat[9 * g + 3 * r + k];
+  }
+  return b;
+}
+
+double dot3(const double* a, const double* b) { return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]; }
+
+/// Separating-axis test of two boxes (the 15 axes of Gottschalk et al.).
+bool overlaps(const Obb& a, const Obb& b) {
+  double r[3][3], abs_r[3][3];
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j) {
+      r[i][j] = dot3(a.axis[i], b.axis[j]);
+      abs_r[i][j] = std::abs(r[i][j]) + 1e-9;  // parallel edges give a zero cross product
+    }
+  const double d[3] = {b.c[0] - a.c[0], b.c[1] - a.c[1], b.c[2] - a.c[2]};
+  double t[3];
+  for (int i = 0; i < 3; ++i) t[i] = dot3(d, a.axis[i]);
+  for (int i = 0; i < 3; ++i)
+    if (std::abs(t[i]) > a.half[i] + b.half[0] * abs_r[i][0] + b.half[1] * abs_r[i][1] + b.half[2] * abs_r[i][2])
+      return false;
+  for (int j = 0; j < 3; ++j)
+    if (std::abs(t[0] * r[0][j] + t[1] * r[1][j] + t[2] * r[2][j]) >
+        a.half[0] * abs_r[0][j] + a.half[1] * abs_r[1][j] + a.half[2] * abs_r[2][j] + b.half[j])
+      return false;
+  for (int i = 0; i < 3; ++i) {
+    const int i1 = (i + 1) % 3, i2 = (i + 2) % 3;
+    for (int j = 0; j < 3; ++j) {
+      const int j1 = (j + 1) % 3, j2 = (j + 2) % 3;
+      const double ra = a.half[i1] * abs_r[i2][j] + a.half[i2] * abs_r[i1][j];
+      const double rb = b.half[j1] * abs_r[i][j2] + b.half[j2] * abs_r[i][j1];
+      if (std::abs(t[i2] * r[i1][j] - t[i1] * r[i2][j]) > ra + rb) return false;
+    }
+  }
+  return true;
+}
+
+}  // namespace
+
+Violation World::checkClearance() const {
+  const double clearance = limits_.shelf_clearance_m;
+  if (clearance <= 0) return Violation::kNone;
+  // Each wall grown by the clearance (a box, so a little more than the
+  // clearance at its edges: conservative) must not meet any robot box.
+  for (int s : static_boxes_) {
+    const Obb wall = obbOf(model(), data_, s, clearance);
+    for (int g : robot_boxes_)
+      if (overlaps(obbOf(model(), data_, g, 0.0), wall)) return Violation::kRobotNearShelf;
   }
   return Violation::kNone;
 }

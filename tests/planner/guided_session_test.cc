@@ -190,6 +190,54 @@ TEST(GuidedSession, ScriptedPushThenReachSucceeds) {
   EXPECT_EQ(again.final_state, r.final_state);
 }
 
+TEST(GuidedSession, MarginsKeepEveryExecutedStateClearAndTheGoalDeepInside) {
+  // Margins for a robot: the same session keeps 1 cm from the walls in every
+  // state of the executed plan and ends with the goal 8 mm inside the grasp
+  // window, 3 mm from its sides.
+  auto scene = test::load(blockedSpec());
+  sim::World world(scene);
+  ScriptedSource source({HighLevelAction::push("blocker", 1.50, 0.15), HighLevelAction::reach()}, "blocked");
+  GuidedConfig config;
+  config.overall_time_s = 120;
+  config.seed = 1;
+  config.shelf_clearance_m = 0.01;
+  config.grasp_depth_margin_m = 0.008;
+  config.grasp_lateral_margin_m = 0.003;
+  const SessionResult r = runGuidedSession(scene, world.snapshot(), source, config);
+  ASSERT_TRUE(r.success) << r.failure_reason;
+  sim::ValidityLimits clear;
+  clear.shelf_clearance_m = 0.01;
+  sim::World strict(scene, clear);
+  sim::GraspTolerance deep;
+  deep.depth_margin_m = 0.008;
+  deep.lateral_margin_m = 0.003;
+  const Resimulation again = resimulate(strict, strict.snapshot(), r.executed,
+                                        [deep](const sim::World& w) { return w.graspStatus(deep).reached(); });
+  EXPECT_TRUE(again.valid) << sim::violationName(again.violation);
+  EXPECT_TRUE(again.goal_reached);
+  EXPECT_EQ(again.final_state, r.final_state);
+}
+
+TEST(GuidedSession, MarginsOutOfRangeAreRejectedBeforePlanning) {
+  auto scene = test::load(blockedSpec());
+  sim::World world(scene);
+  ScriptedSource source({HighLevelAction::reach()}, "reach");
+  GuidedConfig config;
+  config.shelf_clearance_m = 0.2;
+  EXPECT_THROW(runGuidedSession(scene, world.snapshot(), source, config), InputError);
+  config.shelf_clearance_m = 0.0;
+  config.grasp_depth_margin_m = 0.03;  // the window is about 2.2 cm each side of its middle
+  try {
+    runGuidedSession(scene, world.snapshot(), source, config);
+    FAIL() << "a 3 cm depth margin was accepted";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("grasp depth margin"), std::string::npos) << e.what();
+  }
+  config.grasp_depth_margin_m = 0.0;
+  config.grasp_lateral_margin_m = -0.001;
+  EXPECT_THROW(runGuidedSession(scene, world.snapshot(), source, config), InputError);
+}
+
 }  // namespace
 }  // namespace grtc::planner
 

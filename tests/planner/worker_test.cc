@@ -237,6 +237,40 @@ TEST_F(WorkerTest, SampledPlansEqualTheInProcessPlans) {
   expectSamePlan(m2, planner::solveSubproblem(easy.scene, rrt));
 }
 
+TEST_F(WorkerTest, MarginedRequestPlansWithItsMargins) {
+  // A margined request (GRTC_PLAN_REQUEST_MARGINED) is planned under its
+  // margins: the plan equals the in-process plan of the margined subproblem,
+  // ends with the goal inside the stricter grasp window, and differs from
+  // the plain subproblem's plan (which stops where the goal first counts).
+  const TestScene easy = loadScene("scenes/easy.xml");
+  ASSERT_NO_FATAL_FAILURE(giveScene(easy));
+  planner::Subproblem plain = reachSubproblem(easy, /*try_direct=*/true);
+  planner::Subproblem margined = plain;
+  const msg::PlanMargins margins{0.01, 0.008, 0.003};
+  msg::applyMargins(margins, margined);
+  grtc_msgs::margined_plan_request_t m = msg::marginedRequestFor(request(margined, easy, "s/0/reach/m"), margins);
+  ASSERT_TRUE(test_bus.publish(channel::kPlanRequestMargined, m));
+  const plan_result_t r = awaitResult("s/0/reach/m");
+  ASSERT_TRUE(r.success) << r.failure_reason;
+  const planner::PlanResult local = planner::solveSubproblem(easy.scene, margined);
+  expectSamePlan(r, local);
+  sim::World end(easy.scene);
+  end.restore(sim::Snapshot(r.final_state.begin(), r.final_state.end()));
+  EXPECT_TRUE(end.graspStatus(margined.grasp).reached());
+  const planner::PlanResult unmargined = planner::solveSubproblem(easy.scene, plain);
+  ASSERT_TRUE(unmargined.success);
+  end.restore(unmargined.resim.final_state);
+  EXPECT_TRUE(end.goalReached());
+  EXPECT_FALSE(end.graspStatus(margined.grasp).reached()) << "the plain plan already ends 8 mm inside";
+  // A margined request whose margins are out of range is dropped by the bus.
+  m.shelf_clearance_m = 0.2;
+  m.request.request_id = "s/0/reach/bad";
+  ASSERT_TRUE(test_bus.publish(channel::kPlanRequestMargined, m));
+  spinFor(0.3);
+  EXPECT_FALSE(hasResult("s/0/reach/bad"));
+  EXPECT_EQ(worker_bus->counts()[channel::kPlanRequestMargined].bad(), 1);
+}
+
 TEST_F(WorkerTest, IgnoresRequestsForOtherWorkers) {
   const TestScene easy = loadScene("scenes/easy.xml");
   ASSERT_NO_FATAL_FAILURE(giveScene(easy));

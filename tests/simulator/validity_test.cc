@@ -55,6 +55,7 @@ TEST(Validity, NamesAreStable) {
   EXPECT_EQ(violationName(Violation::kObjectLeftShelf), "object_left_shelf");
   EXPECT_EQ(violationName(Violation::kObjectTipped), "object_tipped");
   EXPECT_EQ(violationName(Violation::kPhysicsUnstable), "physics_unstable");
+  EXPECT_EQ(violationName(Violation::kRobotNearShelf), "robot_near_shelf");
 }
 
 TEST(Validity, ValidMotionIsNone) {
@@ -213,6 +214,92 @@ TEST(Grasp, TooShallowIsNotReached) {
   EXPECT_TRUE(st.laterally_inside);
   EXPECT_FALSE(st.depth_inside);
   EXPECT_FALSE(st.reached());
+}
+
+/// Gap between the left finger's outer face and the left wall's inner face
+/// (the robot at yaw 0: both boxes axis-aligned).
+double leftFingerToWall(const World& w) {
+  const mjModel* m = w.model();
+  const int finger = mj_name2id(m, mjOBJ_GEOM, "finger_left");
+  const int wall = mj_name2id(m, mjOBJ_GEOM, "wall_left");
+  const mjData* d = w.data();
+  return (d->geom_xpos[3 * wall + 1] - m->geom_size[3 * wall + 1]) -
+         (d->geom_xpos[3 * finger + 1] + m->geom_size[3 * finger + 1]);
+}
+
+TEST(Clearance, StopsTheRobotThatFarFromTheWallAndChangesNoPhysics) {
+  World plain = makeWorld();
+  ValidityLimits limits;
+  limits.shelf_clearance_m = 0.01;
+  World margined(plain.scenePtr(), limits);
+  ASSERT_TRUE(plain.applyTwist({0.1, 0.0, 0.0}, 2.5).valid());
+  ASSERT_TRUE(margined.applyTwist({0.1, 0.0, 0.0}, 2.5).valid());
+  ASSERT_GT(leftFingerToWall(margined), 0.02);
+  // Towards the left wall in 1 ms rollouts: the margined world refuses the
+  // first state within 1 cm; until then both worlds are bit-identical.
+  const double dt = plain.model()->opt.timestep;
+  for (int i = 0; i < 3000; ++i) {
+    const RolloutResult r = margined.applyTwist({0.0, 0.1, 0.0}, dt);
+    ASSERT_TRUE(plain.applyTwist({0.0, 0.1, 0.0}, dt).valid()) << "the plain world touched the wall first";
+    if (!r.valid()) {
+      EXPECT_EQ(r.violation, Violation::kRobotNearShelf);
+      EXPECT_EQ(margined.checkState(), Violation::kRobotNearShelf);
+      EXPECT_EQ(plain.checkState(), Violation::kNone);
+      const double gap = leftFingerToWall(margined);
+      EXPECT_LT(gap, 0.01);
+      EXPECT_GT(gap, 0.0095);  // one 0.1 mm step of motion past the margin at most
+      return;
+    }
+    ASSERT_EQ(margined.snapshot(), plain.snapshot()) << "step " << i;
+  }
+  FAIL() << "never came near the wall";
+}
+
+TEST(Clearance, ZeroMeansTouchingOnly) {
+  World w = makeWorld();
+  ASSERT_TRUE(w.applyTwist({0.1, 0.0, 0.0}, 2.5).valid());
+  // About 2 mm from the wall: valid without a clearance; with one, the rule
+  // holds for a clearance 0.5 mm short of the gap and fails 0.5 mm past it.
+  const RolloutResult r = w.applyTwist({0.0, 0.1, 0.0}, (leftFingerToWall(w) - 0.002) / 0.1);
+  ASSERT_TRUE(r.valid()) << violationName(r.violation);
+  EXPECT_EQ(w.checkState(), Violation::kNone);
+  const double gap = leftFingerToWall(w);
+  ASSERT_GT(gap, 0.001);
+  ASSERT_LT(gap, 0.004);
+  ValidityLimits limits;
+  limits.shelf_clearance_m = gap - 0.0005;
+  w.setLimits(limits);
+  EXPECT_EQ(w.checkState(), Violation::kNone);
+  limits.shelf_clearance_m = gap + 0.0005;
+  w.setLimits(limits);
+  EXPECT_EQ(w.checkState(), Violation::kRobotNearShelf);
+}
+
+TEST(Grasp, MarginsShrinkTheWindow) {
+  World w = makeWorld();
+  moveGripperIntoShelf(w);
+  const GripperGeometry& g = w.scene().gripper();
+  const double r = w.scene().goal().footprint_radius_m;
+  GraspTolerance margined;
+  margined.depth_margin_m = 0.008;
+  margined.lateral_margin_m = 0.004;
+  // 5 mm inside the fingertips: grasped, but not with an 8 mm depth margin.
+  Pose2 at = inGripperFrame(w, g.tip_x_m - r - 0.005, 0.0);
+  placeObject(w, w.scene().goalIndex(), at.x, at.y);
+  EXPECT_TRUE(w.graspStatus().reached());
+  EXPECT_FALSE(w.graspStatus(margined).depth_inside);
+  // 10 mm inside: both.
+  at = inGripperFrame(w, g.tip_x_m - r - 0.010, 0.0);
+  placeObject(w, w.scene().goalIndex(), at.x, at.y);
+  EXPECT_TRUE(w.graspStatus(margined).reached());
+  // Laterally 1 mm from a finger: grasped (2 mm of play), not with a 4 mm
+  // lateral margin (2 mm from the finger at least).
+  const double lateral = g.inner_half_gap_m - r - 0.001;
+  at = inGripperFrame(w, sim::graspDepthTarget(w.scene()), lateral);
+  placeObject(w, w.scene().goalIndex(), at.x, at.y);
+  EXPECT_TRUE(w.graspStatus().reached());
+  EXPECT_TRUE(w.graspStatus(margined).depth_inside);
+  EXPECT_FALSE(w.graspStatus(margined).laterally_inside);
 }
 
 }  // namespace

@@ -319,9 +319,10 @@ class Verifier {
   }
 
   void submit(std::string label, sim::Snapshot start, planner::Plan plan, planner::WorldGoalTest goal,
-              sim::Snapshot expected) {
+              sim::Snapshot expected, sim::ValidityLimits limits) {
     std::lock_guard<std::mutex> lock(mutex_);
-    jobs_.push_back({std::move(label), std::move(start), std::move(plan), std::move(goal), std::move(expected)});
+    jobs_.push_back(
+        {std::move(label), std::move(start), std::move(plan), std::move(goal), std::move(expected), limits});
     cv_.notify_all();
   }
 
@@ -342,6 +343,7 @@ class Verifier {
     planner::Plan plan;
     planner::WorldGoalTest goal;
     sim::Snapshot expected;
+    sim::ValidityLimits limits;  ///< the rules the subproblem was planned under
   };
 
   void loop() {
@@ -353,6 +355,7 @@ class Verifier {
       jobs_.pop_front();
       busy_ = true;
       lock.unlock();
+      world_.setLimits(job.limits);
       const planner::Resimulation r = planner::resimulate(world_, job.start, job.plan, job.goal);
       std::string why;
       if (!r.valid) why = fmt::format("{}", sim::violationName(r.violation));
@@ -441,7 +444,7 @@ class RemoteSolver : public planner::SubproblemSolver {
           last_failure = "bad_result:final_state_size";
           continue;
         }
-        verifier_.submit(a.request.request_id, sub.start, plan, goal->reached, reported);
+        verifier_.submit(a.request.request_id, sub.start, plan, goal->reached, reported, sub.config.limits);
         out = msg::resultOf(r);
         out.resim.valid = out.resim.goal_reached = true;
         out.resim.final_state = std::move(reported);
@@ -467,7 +470,7 @@ class RemoteSolver : public planner::SubproblemSolver {
           if (!acknowledged && secondsSince(a.last_sent) > c_.config.resend_after_s &&
               w->second.last_seen > a.last_sent) {
             a.last_sent = Clock::now();
-            c_.bus.publish(ch::kPlanRequest, a.request);
+            publishRequest(a.request, sub);
           }
           continue;
         }
@@ -497,7 +500,7 @@ class RemoteSolver : public planner::SubproblemSolver {
           used.push_back(worker);
           c_.note(fmt::format("{} -> {} ({} seed {}, {:.1f} s)", id, worker,
                               planner::plannerName(attempt.config.planner), attempt.config.seed, left));
-          c_.bus.publish(ch::kPlanRequest, a.request);
+          publishRequest(a.request, sub);
           attempts.push_back(std::move(a));
         }
       }
@@ -529,6 +532,20 @@ class RemoteSolver : public planner::SubproblemSolver {
     Clock::time_point last_sent;
     bool done = false;
   };
+
+  // A subproblem with margins (plans a robot executes) travels as a
+  // margined_plan_request_t; every other as the plain request.
+  void publishRequest(grtc_msgs::plan_request_t& request, const planner::Subproblem& sub) {
+    const msg::PlanMargins margins = msg::marginsOf(sub);
+    if (!margins.any()) {
+      c_.bus.publish(ch::kPlanRequest, request);
+      return;
+    }
+    grtc_msgs::margined_plan_request_t m = msg::marginedRequestFor(request, margins);
+    c_.bus.publish(ch::kPlanRequestMargined, m);
+    m.request.header = m.header;  // the request as it went out
+    request = m.request;
+  }
 
   planner::PlanResult finishAll(std::vector<Attempt>& attempts, std::unique_lock<std::mutex>&, const std::string& why,
                                 Clock::time_point t0) {

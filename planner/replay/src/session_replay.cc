@@ -74,6 +74,7 @@ class Reader {
     add<grtc_msgs::action_t>(ch::kAction, &Reader::onAction);
     add<grtc_msgs::action_t>(ch::kSuggestion, &Reader::onAction);
     add<grtc_msgs::plan_request_t>(ch::kPlanRequest, &Reader::onRequest);
+    add<grtc_msgs::margined_plan_request_t>(ch::kPlanRequestMargined, &Reader::onMarginedRequest);
     add<grtc_msgs::plan_progress_t>(ch::kPlanProgress, nullptr);
     add<grtc_msgs::plan_result_t>(ch::kPlanResult, &Reader::onResult);
     add<grtc_msgs::plan_cancel_t>(ch::kPlanCancel, &Reader::onCancel);
@@ -188,16 +189,24 @@ class Reader {
                      suggestion ? "" : fmt::format(" (chosen in {:.1f} s)", m.guidance_s)));
   }
 
-  void onRequest(const plan_request_t& m, const std::string&, double t) {
+  void onMarginedRequest(const grtc_msgs::margined_plan_request_t& m, const std::string&, double t) {
+    onRequestWith(m.request, msg::marginsOf(m), t);
+  }
+  void onRequest(const plan_request_t& m, const std::string&, double t) { onRequestWith(m, {}, t); }
+
+  void onRequestWith(const plan_request_t& m, const msg::PlanMargins& margins, double t) {
     if (request_index_.count(m.request_id)) return;  // re-sent: requests are idempotent
     request_index_[m.request_id] = r_.requests.size();
-    r_.requests.push_back({t, m, std::nullopt, false});
+    r_.requests.push_back({t, m, margins, std::nullopt, false});
     const std::string target =
         m.kind == plan_request_t::KIND_REACH ? "" : fmt::format(" {} to ({:.3f}, {:.3f})", m.object, m.target_x, m.target_y);
     line(t, "request",
-         fmt::format("request {}: {}{} (action {}), worker {}, {} seed {}, budget {:.1f} s{}", m.request_id,
+         fmt::format("request {}: {}{} (action {}), worker {}, {} seed {}, budget {:.1f} s{}{}", m.request_id,
                      kindName(m.kind), target, m.action_index, m.worker_id, plannerName(m.planner), m.seed,
-                     m.time_limit_s, m.try_direct ? ", try_direct" : ""));
+                     m.time_limit_s, m.try_direct ? ", try_direct" : "",
+                     margins.any() ? fmt::format(", margins: shelf {:g} m, grasp {:g}/{:g} m", margins.shelf_clearance_m,
+                                                 margins.grasp_depth_margin_m, margins.grasp_lateral_margin_m)
+                                   : ""));
   }
 
   void onResult(const grtc_msgs::plan_result_t& m, const std::string&, double t) {
@@ -354,6 +363,7 @@ ReplanOutcome replanRequest(const RecordedRequest& rec, const std::shared_ptr<co
   planner::Subproblem sub;
   try {
     sub = msg::subproblemOf(rec.request, *scene);
+    msg::applyMargins(rec.margins, sub);
   } catch (const InputError& e) {
     o.reason = e.what();
     return o;

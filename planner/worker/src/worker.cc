@@ -67,8 +67,12 @@ Worker::Worker(msg::Bus& bus, std::string id, WorkerConfig config)
     if (!alive.expired()) onScene(m);
   });
   bus_.subscribe<plan_request_t>(channel::kPlanRequest, [this, alive](const plan_request_t& m) {
-    if (!alive.expired()) onRequest(m);
+    if (!alive.expired()) onRequest(m, {});
   });
+  bus_.subscribe<grtc_msgs::margined_plan_request_t>(
+      channel::kPlanRequestMargined, [this, alive](const grtc_msgs::margined_plan_request_t& m) {
+        if (!alive.expired()) onRequest(m.request, msg::marginsOf(m));
+      });
   bus_.subscribe<grtc_msgs::plan_cancel_t>(channel::kPlanCancel, [this, alive](const grtc_msgs::plan_cancel_t& m) {
     if (!alive.expired()) onCancel(m);
   });
@@ -174,11 +178,11 @@ void Worker::onScene(const grtc_msgs::scene_t& m) {
   spdlog::info("{}: loaded scene {} ('{}', {} objects)", id_, m.scene_id, m.name, scene->objects().size());
   if (!stopped_ && phase_ == Phase::kWaitingForScene && current_.scene_id == m.scene_id) {
     const plan_request_t req = current_;
-    startLocked(req, scene);
+    startLocked(req, current_margins_, scene);
   }
 }
 
-void Worker::onRequest(const plan_request_t& m) {
+void Worker::onRequest(const plan_request_t& m, const msg::PlanMargins& margins) {
   if (m.worker_id != id_) return;  // every worker hears every request
   std::lock_guard<std::mutex> lock(mutex_);
   if (stopped_) return;
@@ -204,11 +208,12 @@ void Worker::onRequest(const plan_request_t& m) {
                  m.scene_id, config_.scene_wait_s);
     phase_ = Phase::kWaitingForScene;
     current_ = m;
+    current_margins_ = margins;
     current_since_ = Clock::now();
     heartbeatLocked();
     return;
   }
-  startLocked(m, std::move(scene));
+  startLocked(m, margins, std::move(scene));
 }
 
 void Worker::onCancel(const grtc_msgs::plan_cancel_t& m) {
@@ -236,10 +241,12 @@ std::shared_ptr<const sim::Scene> Worker::sceneLocked(const std::string& scene_i
   return nullptr;
 }
 
-void Worker::startLocked(const plan_request_t& req, std::shared_ptr<const sim::Scene> scene) {
+void Worker::startLocked(const plan_request_t& req, const msg::PlanMargins& margins,
+                         std::shared_ptr<const sim::Scene> scene) {
   planner::Subproblem sub;
   try {
     sub = msg::subproblemOf(req, *scene);
+    msg::applyMargins(margins, sub);
   } catch (const InputError& e) {
     planner::PlanResult r;
     r.failure_reason = bounded(std::string("bad_request: ") + e.what());
@@ -253,9 +260,14 @@ void Worker::startLocked(const plan_request_t& req, std::shared_ptr<const sim::S
   cancel_ = false;
   phase_ = Phase::kPlanning;
   current_ = req;
+  current_margins_ = margins;
   current_since_ = Clock::now();
-  spdlog::info("{}: started {} ({}, {}, seed {}, limit {:g} s, session {})", id_, req.request_id, kindName(req.kind),
-               plannerName(req.planner), req.seed, req.time_limit_s, req.session_id);
+  spdlog::info("{}: started {} ({}, {}, seed {}, limit {:g} s, session {}{})", id_, req.request_id, kindName(req.kind),
+               plannerName(req.planner), req.seed, req.time_limit_s, req.session_id,
+               margins.any() ? fmt::format(", margins: shelf {:g} m, grasp depth {:g} m, lateral {:g} m",
+                                           margins.shelf_clearance_m, margins.grasp_depth_margin_m,
+                                           margins.grasp_lateral_margin_m)
+                             : "");
   thread_ = std::thread(&Worker::plan, this, req, std::move(sub), std::move(scene));
   heartbeatLocked();
 }
@@ -311,6 +323,7 @@ void Worker::answerLocked(const plan_request_t& req, const planner::PlanResult& 
 void Worker::becomeIdleLocked() {
   phase_ = Phase::kIdle;
   current_ = plan_request_t();
+  current_margins_ = {};
   heartbeatLocked();
 }
 

@@ -9,6 +9,7 @@ inline constexpr const char* kWorldState = "GRTC_WORLD_STATE";       // world_st
 inline constexpr const char* kAction = "GRTC_ACTION";                // action_t, grtc-console
 inline constexpr const char* kSuggestion = "GRTC_SUGGESTION";        // action_t, grtc-coordinator
 inline constexpr const char* kPlanRequest = "GRTC_PLAN_REQUEST";     // plan_request_t, coordinator
+inline constexpr const char* kPlanRequestMargined = "GRTC_PLAN_REQUEST_MARGINED";  // margined_plan_request_t
 inline constexpr const char* kPlanProgress = "GRTC_PLAN_PROGRESS";   // plan_progress_t, workers
 inline constexpr const char* kPlanResult = "GRTC_PLAN_RESULT";       // plan_result_t, workers
 inline constexpr const char* kPlanCancel = "GRTC_PLAN_CANCEL";       // plan_cancel_t, coordinator

@@ -11,6 +11,7 @@
 #include "grtc/sim/world.h"
 #include "grtc_msgs/exec_request_t.hpp"
 #include "grtc_msgs/exec_status_t.hpp"
+#include "grtc_msgs/margined_plan_request_t.hpp"
 #include "grtc_msgs/observed_state_t.hpp"
 #include "grtc_msgs/plan_request_t.hpp"
 #include "grtc_msgs/plan_result_t.hpp"
@@ -43,6 +44,20 @@ grtc_msgs::plan_request_t requestFor(const planner::Subproblem& sub, const std::
                                      const std::string& scene_id, int64_t start_state_id);
 /// The subproblem a request describes; throws InputError if it does not fit `scene`.
 planner::Subproblem subproblemOf(const grtc_msgs::plan_request_t& req, const sim::Scene& scene);
+
+/// The margins of a subproblem a robot will execute (margined_plan_request_t).
+struct PlanMargins {
+  double shelf_clearance_m = 0.0;
+  double grasp_depth_margin_m = 0.0;
+  double grasp_lateral_margin_m = 0.0;
+  bool any() const { return shelf_clearance_m != 0 || grasp_depth_margin_m != 0 || grasp_lateral_margin_m != 0; }
+};
+PlanMargins marginsOf(const planner::Subproblem& sub);
+PlanMargins marginsOf(const grtc_msgs::margined_plan_request_t& m);
+/// Puts the margins into `sub` (config.limits and grasp).
+void applyMargins(const PlanMargins& margins, planner::Subproblem& sub);
+/// `req` with margins, for GRTC_PLAN_REQUEST_MARGINED.
+grtc_msgs::margined_plan_request_t marginedRequestFor(const grtc_msgs::plan_request_t& req, const PlanMargins& margins);
 
 grtc_msgs::plan_result_t resultMessageFor(const planner::PlanResult& r, const grtc_msgs::plan_request_t& req,
                                           const std::string& worker_id);

@@ -17,6 +17,7 @@
 #include "grtc_msgs/observed_state_t.hpp"
 #include "grtc_msgs/plan_cancel_t.hpp"
 #include "grtc_msgs/plan_progress_t.hpp"
+#include "grtc_msgs/margined_plan_request_t.hpp"
 #include "grtc_msgs/plan_request_t.hpp"
 #include "grtc_msgs/plan_result_t.hpp"
 #include "grtc_msgs/robot_twist_t.hpp"
@@ -49,6 +50,8 @@ std::string problemIn(const grtc_msgs::world_state_t& m);
 std::string problemIn(const grtc_msgs::action_t& m);
 std::string problemIn(const grtc_msgs::action_outcome_t& m);
 std::string problemIn(const grtc_msgs::plan_request_t& m);
+/// The nested request is checked as if it carried the outer header.
+std::string problemIn(const grtc_msgs::margined_plan_request_t& m);
 std::string problemIn(const grtc_msgs::plan_progress_t& m);
 std::string problemIn(const grtc_msgs::plan_result_t& m);
 std::string problemIn(const grtc_msgs::plan_cancel_t& m);

@@ -52,6 +52,14 @@ struct GuidedConfig {
   /// source again from the observed state while time is left, instead of
   /// ending the session. Pushes always go on from the observed state.
   bool replan_after_execution = false;
+  /// Margins for plans a robot executes (0: the paper's rules). Every plan
+  /// keeps the robot this far from the walls, and a straight reach ends with
+  /// the goal this far inside the gripper where the shelf allows it (see
+  /// reachGoal); success is judged by the plain predicate on the state the
+  /// executor reports.
+  double shelf_clearance_m = 0.0;
+  double grasp_depth_margin_m = 0.0;
+  double grasp_lateral_margin_m = 0.0;
 };
 
 /// What a session is doing, for live displays.

@@ -42,6 +42,9 @@ struct PlanningProgress {
   long long tree_motions = 0;  ///< valid propagations, each adds one motion to the tree
 };
 
+/// Largest shelf clearance a plan may ask for (the shelf is 0.584 m wide).
+inline constexpr double kMaxShelfClearanceM = 0.05;
+
 struct RtcConfig {
   PlannerKind planner = PlannerKind::kKpiece;
   double time_limit_s = 60.0;
@@ -57,6 +60,9 @@ struct RtcConfig {
   /// the first that stays valid and reaches the goal is the plan. Costs a few
   /// ms; off for the paper's baselines.
   bool try_direct = false;
+  /// The validity rules every state of the plan must keep (a shelf clearance
+  /// for plans a robot executes); the defaults are the paper's.
+  sim::ValidityLimits limits;
   /// Optional: sees every propagation (start snapshot, twist, physics steps run).
   std::function<void(const mjtNum* start, const sim::Twist&, int steps)> on_propagate;
 };
@@ -97,10 +103,17 @@ struct GoalSpec {
   /// Stop a straight path as soon as the goal holds (reach, push), or drive it
   /// to its end and test there (approach: its end is the exact approaching state).
   bool direct_stops_at_goal = true;
+  /// Optional: a stricter test that straight paths are first driven to (the
+  /// reach's grasp margins); only if none of them gets there are they driven
+  /// to `reached`. Plans are verified against `reached` either way.
+  WorldGoalTest direct_preferred = nullptr;
 };
 /// The reach goal: the goal object in the gripper. Its straight paths: line
-/// up in front of the goal (facing it, or facing +x), then drive in.
-GoalSpec reachGoal();
+/// up in front of the goal (facing it, or facing +x), then drive in, until the
+/// goal is inside `margins` if they allow it (a goal against the back wall
+/// cannot go deeper), else until it first counts as grasped. The sampling
+/// planner's goal is the plain predicate: a smaller region would only slow it.
+GoalSpec reachGoal(const sim::GraspTolerance& margins = {});
 
 /// Drives `path` from `start` at constant twists within `bounds`, one control
 /// per `control_duration_s`, stopping as soon as `goal` holds if

@@ -25,13 +25,22 @@ struct Subproblem {
   HighLevelAction action;     ///< approach/push: the object and target
   double target_radius_m = 0.1;  ///< push: the goal disc
   sim::Snapshot start;
+  /// Reach: straight paths end with the goal this far inside the gripper
+  /// where they can (reachGoal); zero: where it first counts as grasped. The
+  /// shelf clearance is in config.limits.
+  sim::GraspTolerance grasp;
   /// Planner, budget, seed, bounds, goal bias, try_direct; its callbacks are
   /// the caller's (progress, cancel) and are not part of the subproblem.
   RtcConfig config;
 };
 
+/// Throws InputError unless the goal's footprint still fits the grasp window
+/// `tolerance`'s margins leave in the gripper of `scene`.
+void validateGraspTolerance(const sim::Scene& scene, const sim::GraspTolerance& tolerance);
+
 /// The goal of `sub`, built from its start state; throws InputError for an
-/// unknown object or a start snapshot of the wrong size, and returns nullopt
+/// unknown object, a start snapshot of the wrong size or grasp margins that
+/// leave no room in the gripper, and returns nullopt
 /// for an approach with no approaching state clear of the shelf.
 std::optional<GoalSpec> goalFor(const std::shared_ptr<const sim::Scene>& scene, const Subproblem& sub);
 

@@ -105,6 +105,8 @@ class Bridge {
     double settle_left_s = 0;
     std::string end_reason;        ///< "" = ran to the end
     double max_deviation_m = 0;
+    std::string max_deviation_body;  ///< "robot" or the object that deviated most
+    std::optional<Observation> last_seen;  ///< for the end-of-execution log line
     Clock::time_point started, last_status;
     int32_t published_done = 0;
   };
@@ -134,6 +136,7 @@ class Bridge {
   void runTick(Execution& e);
   void stop(const std::string& reason);
   void settleTick(Execution& e);
+  std::string goalInGripper(const Execution& e) const;
   void observeAndReport(std::optional<grtc_msgs::exec_status_t> final_status, int64_t based_on);
   void serviceReport();
   void publishStatus(grtc_msgs::exec_status_t status);

@@ -22,6 +22,13 @@ struct GraspStatus {
 /// Tolerances of the predicate (see docs/physics.md).
 struct GraspTolerance {
   double lateral_play_m = 2e-3;  ///< allowed beyond exact clearance (contact penetration)
+  /// Margins that make the predicate stricter, for plans a robot executes:
+  /// the object's footprint this far inside the palm face and the fingertips,
+  /// and this much nearer the middle of the finger gap than the play allows.
+  /// A plan that stops where the goal just counts as grasped misses it on a
+  /// robot whose objects sit a few mm from where the model has them.
+  double depth_margin_m = 0.0;
+  double lateral_margin_m = 0.0;
 };
 
 /// Gripper reference pose (world) for a robot base pose.

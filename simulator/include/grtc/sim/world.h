@@ -33,6 +33,9 @@ enum class Violation {
   kObjectLeftShelf,    ///< an object's footprint left the shelf interior
   kObjectTipped,       ///< an object tilted more than the tip limit
   kPhysicsUnstable,    ///< MuJoCo reported bad accelerations or non-finite state
+  /// A robot box closer to a static box than ValidityLimits::shelf_clearance_m
+  /// (only when that is set: plans for a robot keep a margin to the walls).
+  kRobotNearShelf,
 };
 std::string_view violationName(Violation v);
 
@@ -42,6 +45,10 @@ struct ValidityLimits {
   /// others sink 2-3 mm into it (soft contacts) without leaving; walls stop
   /// them anyway, so this matters at the open front.
   double shelf_tolerance_m = 5e-3;
+  /// When > 0, robot boxes must stay this far from the static boxes (the
+  /// walls) at every step: a plan executed by a robot whose pose is known
+  /// only to a few mm must not graze the shelf. 0 (default): touching counts.
+  double shelf_clearance_m = 0.0;
 };
 
 struct RolloutResult {
@@ -101,18 +108,23 @@ class World {
   bool goalReached() const { return graspStatus().reached(); }
 
   const ValidityLimits& limits() const { return limits_; }
+  /// Different rules from now on (the coordinator's verifier checks plans of
+  /// subproblems with different margins in one world).
+  void setLimits(const ValidityLimits& limits) { limits_ = limits; }
   /// Physics steps taken since construction (for throughput figures).
   long long stepCount() const { return step_count_; }
 
  private:
   Violation checkPositions() const;
   Violation checkContacts() const;
+  Violation checkClearance() const;
   void setTwist(const Twist& t);
 
   std::shared_ptr<const Scene> scene_;
   mjData* data_ = nullptr;
   ValidityLimits limits_;
   long long step_count_ = 0;
+  std::vector<int> robot_boxes_, static_boxes_;  ///< geom ids the clearance rule compares
   std::vector<mjtNum> warmstart_scratch_;  ///< checkState() keeps the warm start here
   int bad_qacc_warnings_ = 0;
 };

@@ -34,6 +34,7 @@
 #include <utility>
 
 #include "grtc/messaging/bus.h"
+#include "grtc/messaging/convert.h"
 #include "grtc/planner/subproblem.h"
 #include "grtc/sim/scene.h"
 #include "grtc_msgs/plan_cancel_t.hpp"
@@ -81,12 +82,13 @@ class Worker {
   enum class Phase { kIdle, kWaitingForScene, kPlanning };
 
   void onScene(const grtc_msgs::scene_t& m);
-  void onRequest(const grtc_msgs::plan_request_t& m);
+  void onRequest(const grtc_msgs::plan_request_t& m, const msg::PlanMargins& margins);
   void onCancel(const grtc_msgs::plan_cancel_t& m);
 
   // All *Locked functions need mutex_ held.
   std::shared_ptr<const sim::Scene> sceneLocked(const std::string& scene_id);
-  void startLocked(const grtc_msgs::plan_request_t& req, std::shared_ptr<const sim::Scene> scene);
+  void startLocked(const grtc_msgs::plan_request_t& req, const msg::PlanMargins& margins,
+                   std::shared_ptr<const sim::Scene> scene);
   void plan(grtc_msgs::plan_request_t req, planner::Subproblem sub, std::shared_ptr<const sim::Scene> scene);
   /// Publishes a result for `req` (remembered unless `remember` is false),
   /// counts it, logs it.
@@ -105,6 +107,7 @@ class Worker {
   mutable std::mutex mutex_;
   Phase phase_ = Phase::kIdle;
   grtc_msgs::plan_request_t current_;   ///< valid unless idle
+  msg::PlanMargins current_margins_;    ///< of current_ (zero: it came as a plain plan_request_t)
   Clock::time_point current_since_;     ///< when it was received (waiting) or started (planning)
   std::atomic<bool> cancel_{false};
   std::thread thread_;
