@@ -97,7 +97,7 @@ for s in $SCENES; do
     for l in $LOOPS; do
       for ((seed = 1; seed <= SEEDS; seed++)); do
         n=$((n + 1))
-        key="scene_$s/$a/$l/$seed$MARGIN_TAG"
+        key="scene_$s/$a/$l/$seed/$PERTURBATION$MARGIN_TAG"
         if grep -q "\"key\": \"$key\"" "$RESULTS"; then continue; fi
         run=$OUT/runs/$(tr / _ <<<"$key")
         rm -rf "$run"
