@@ -47,7 +47,8 @@ class Session {
           const GuidedConfig& config, const SessionProgressFn& progress, const SessionBackends& backends)
       : scene_(scene), world_(scene, planningLimits(config)), source_(source), config_(config), progress_(progress),
         local_solver_(scene), solver_(backends.solver ? *backends.solver : local_solver_),
-        executor_(backends.executor ? *backends.executor : predicted_), should_stop_(backends.should_stop) {
+        executor_(backends.executor ? *backends.executor : predicted_), should_stop_(backends.should_stop),
+        t0_(backends.started.value_or(Clock::now())) {
     world_.restore(start);
     result_.final_state = start;
   }
@@ -306,7 +307,7 @@ class Session {
   std::string last_execution_failure_;
   std::string terminal_failure_;  ///< the violation a failed execution left the world in
   int current_index_ = 0;
-  const Clock::time_point t0_ = Clock::now();
+  const Clock::time_point t0_;
   SessionResult result_;
 };
 

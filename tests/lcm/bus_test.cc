@@ -351,5 +351,29 @@ TEST(ProblemIn, NamesTheBadFieldOfAPlanRequest) {
   }
 }
 
+TEST(ProblemIn, MarginedRequestChecksItsRequestAndItsMargins) {
+  grtc_msgs::margined_plan_request_t m;
+  m.request = request();
+  m.header = m.request.header;
+  m.request.header = {};  // not used: the nested request is checked with the outer header
+  m.shelf_clearance_m = 0.01, m.grasp_depth_margin_m = 0.008, m.grasp_lateral_margin_m = 0.003;
+  EXPECT_EQ(problemIn(m), "");
+  grtc_msgs::margined_plan_request_t bad = m;
+  bad.request.kind = 0;
+  EXPECT_EQ(problemIn(bad).rfind("request.kind", 0), 0u) << problemIn(bad);
+  bad = m;
+  bad.header.seq = 0;
+  EXPECT_NE(problemIn(bad).find("header.seq"), std::string::npos) << problemIn(bad);
+  bad = m;
+  bad.shelf_clearance_m = 0.06;
+  EXPECT_NE(problemIn(bad).find("shelf_clearance_m"), std::string::npos) << problemIn(bad);
+  bad = m;
+  bad.grasp_depth_margin_m = std::nan("");
+  EXPECT_NE(problemIn(bad).find("grasp_depth_margin_m"), std::string::npos) << problemIn(bad);
+  bad = m;
+  bad.grasp_lateral_margin_m = -0.001;
+  EXPECT_NE(problemIn(bad).find("grasp_lateral_margin_m"), std::string::npos) << problemIn(bad);
+}
+
 }  // namespace
 }  // namespace grtc::msg

@@ -168,14 +168,21 @@ TEST(GuidedSession, RejectedActionsAreRecordedAndTheSessionGoesOn) {
   EXPECT_TRUE(r.executed.controls.empty());
 }
 
-TEST(GuidedSession, ScriptedPushThenReachSucceeds) {
-  auto scene = test::load(blockedSpec());
-  sim::World world(scene);
-  ScriptedSource source({HighLevelAction::push("blocker", 1.50, 0.15), HighLevelAction::reach()}, "blocked");
+// The blocked scene's session: push the blocker aside, then reach.
+GuidedConfig blockedConfig() {
   GuidedConfig config;
   config.overall_time_s = 120;
   config.seed = 1;
-  const SessionResult r = runGuidedSession(scene, world.snapshot(), source, config);
+  return config;
+}
+SessionResult runBlocked(const std::shared_ptr<const sim::Scene>& scene, const GuidedConfig& config) {
+  ScriptedSource source({HighLevelAction::push("blocker", 1.50, 0.15), HighLevelAction::reach()}, "blocked");
+  return runGuidedSession(scene, sim::World(scene).snapshot(), source, config);
+}
+
+TEST(GuidedSession, ScriptedPushThenReachSucceeds) {
+  auto scene = test::load(blockedSpec());
+  const SessionResult r = runBlocked(scene, blockedConfig());
   ASSERT_TRUE(r.success) << r.failure_reason;
   EXPECT_EQ(r.proposed_actions, 1);
   EXPECT_EQ(r.successful_actions, 1);
@@ -195,15 +202,11 @@ TEST(GuidedSession, MarginsKeepEveryExecutedStateClearAndTheGoalDeepInside) {
   // state of the executed plan and ends with the goal 8 mm inside the grasp
   // window, 3 mm from its sides.
   auto scene = test::load(blockedSpec());
-  sim::World world(scene);
-  ScriptedSource source({HighLevelAction::push("blocker", 1.50, 0.15), HighLevelAction::reach()}, "blocked");
-  GuidedConfig config;
-  config.overall_time_s = 120;
-  config.seed = 1;
+  GuidedConfig config = blockedConfig();
   config.shelf_clearance_m = 0.01;
   config.grasp_depth_margin_m = 0.008;
   config.grasp_lateral_margin_m = 0.003;
-  const SessionResult r = runGuidedSession(scene, world.snapshot(), source, config);
+  const SessionResult r = runBlocked(scene, config);
   ASSERT_TRUE(r.success) << r.failure_reason;
   sim::ValidityLimits clear;
   clear.shelf_clearance_m = 0.01;

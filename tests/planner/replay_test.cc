@@ -265,6 +265,41 @@ TEST_F(ReplayTest, ATamperedPlanIsReportedAsDiffering) {
   EXPECT_NE(longer.replans[0].reason.find("controls recorded"), std::string::npos);
 }
 
+TEST_F(ReplayTest, MarginedRequestsAreReplannedWithTheirMargins) {
+  // The same reach with grasp margins: logged as a margined request, the
+  // replay re-plans it with its margins and reproduces it; the same result
+  // against the plain request differs (its straight path stops 8 mm earlier).
+  auto scene = sim::Scene::loadString(*mjcf_, "easy.xml");
+  planner::Subproblem sub = msg::subproblemOf(*request_, *scene);
+  const msg::PlanMargins margins{0.01, 0.008, 0.003};
+  msg::applyMargins(margins, sub);
+  const planner::PlanResult planned = planner::solveSubproblem(scene, sub);
+  ASSERT_TRUE(planned.success) << planned.failure_reason;
+  const grtc_msgs::plan_result_t result = msg::resultMessageFor(planned, *request_, "worker-a");
+  auto write = [&](const std::string& name, bool margined) {
+    const std::string p = path(name);
+    LogWriter log(p);
+    log.put(ch::kScene, sceneMessage(), "sim-test", 0.0);
+    if (margined)
+      log.put(ch::kPlanRequestMargined, msg::marginedRequestFor(*request_, margins), "coordinator-test", 0.1);
+    else
+      log.put(ch::kPlanRequest, *request_, "coordinator-test", 0.1);
+    log.put(ch::kPlanResult, result, "worker-a", 0.2);
+    return p;
+  };
+  ReplayOptions options;
+  options.replan = true;
+  const ReplayReport r = replayLog(write("margined", true), options);
+  ASSERT_EQ(r.requests.size(), 1u);
+  EXPECT_EQ(r.requests[0].margins.grasp_depth_margin_m, 0.008);
+  EXPECT_TRUE(timelineHas(r, "margins: shelf 0.01 m, grasp 0.008/0.003 m"));
+  ASSERT_EQ(r.replans.size(), 1u);
+  EXPECT_EQ(r.replans[0].status, ReplanStatus::kReproduced) << r.replans[0].reason;
+  const ReplayReport plain = replayLog(write("margined_as_plain", false), options);
+  ASSERT_EQ(plain.replans.size(), 1u);
+  EXPECT_EQ(plain.replans[0].status, ReplanStatus::kDiffers);
+}
+
 TEST_F(ReplayTest, FailedResultsAreNotReplanned) {
   grtc_msgs::plan_result_t failed = *result_;
   failed.success = failed.exact = failed.verified = false;

@@ -1,7 +1,5 @@
-// The whole distributed system in one process: the state server, two
-// workers and a coordinator, each on a msg::Bus of its own (its own sender
-// id) over one shared memq:// LCM, all driven from the test's one loop (memq:
-// handle() from one thread only). Checks that the distributed session finds
+// The whole distributed system in one process (system/inprocess_system.h).
+// Checks that the distributed session finds
 // the library's plans, races on both workers, and takes console actions once.
 #include <gtest/gtest.h>
 #include <unistd.h>
@@ -27,6 +25,7 @@
 #include "grtc/worker/worker.h"
 #include "grtc_msgs/action_t.hpp"
 #include "grtc_msgs/session_status_t.hpp"
+#include "system/inprocess_system.h"
 
 namespace grtc {
 namespace {
@@ -54,43 +53,13 @@ planner::GuidedConfig sessionConfig(bool try_direct = true) {
 /// Bit-equality of two doubles (== would call -0 and 0 the same).
 bool sameBits(double a, double b) { return std::memcmp(&a, &b, sizeof a) == 0; }
 
-class InProcessSystemTest : public ::testing::Test {
+class InProcessSystemTest : public test::InProcessSystem {
  protected:
   void SetUp() override {
-    lcm_ = msg::connect("memq://");
-    dir_ = fs::path(testing::TempDir()) /
-           ("grtc_inprocess_" + std::to_string(getpid()) + "_" +
-            ::testing::UnitTest::GetInstance()->current_test_info()->name());
-    fs::create_directories(dir_);
-    sim_bus_ = std::make_unique<msg::Bus>(lcm_, "sim-test");
-    sim_server::SimServerConfig sim_config;
-    sim_config.scene_period_s = 0.5;  // a coordinator started later has the scene sooner
-    sim_ = std::make_unique<sim_server::SimServer>(*sim_bus_, sim_server::serveSceneFile(kScene), sim_config);
+    startSystem(kScene, "grtc_inprocess");
     start_ = sim_->snapshot();
-    for (const char* id : {"worker-a", "worker-b"}) {
-      worker_buses_.push_back(std::make_unique<msg::Bus>(lcm_, id));
-      workers_.push_back(std::make_unique<worker::Worker>(*worker_buses_.back(), id));
-    }
-    test_bus_ = std::make_unique<msg::Bus>(lcm_, "test-console");
-    test_bus_->subscribe<grtc_msgs::session_status_t>(
-        msg::channel::kSessionStatus, [this](const grtc_msgs::session_status_t& s) { statuses_.push_back(s); });
     test_bus_->subscribe<grtc_msgs::action_t>(
         msg::channel::kSuggestion, [this](const grtc_msgs::action_t& a) { suggestions_.push_back(a); });
-    sim_->start();
-  }
-
-  void TearDown() override {
-    // Each component before its bus, every bus before the LCM.
-    coordinator_.reset();
-    coordinator_bus_.reset();
-    workers_.clear();
-    worker_buses_.clear();
-    sim_.reset();
-    sim_bus_.reset();
-    test_bus_.reset();
-    lcm_.reset();
-    std::error_code ec;
-    if (!HasFailure()) fs::remove_all(dir_, ec);
   }
 
   coordinator::CoordinatorConfig coordinatorConfig(const std::string& source, const std::string& session_id) {
@@ -102,40 +71,6 @@ class InProcessSystemTest : public ::testing::Test {
     c.min_workers = 2;
     c.system_wait_s = 10;
     return c;
-  }
-
-  void startCoordinator(coordinator::CoordinatorConfig config) {
-    coordinator_bus_ = std::make_unique<msg::Bus>(lcm_, "coordinator-test");
-    coordinator_ = std::make_unique<coordinator::Coordinator>(*coordinator_bus_, std::move(config));
-  }
-
-  /// One turn of every component: what is on the bus (the handlers of every
-  /// Bus run here), then the server's execution slice and every timer.
-  void turn() {
-    if (lcm_->handleTimeout(20) > 0)
-      for (int i = 0; i < 50 && lcm_->handleTimeout(0) > 0; ++i) {
-      }
-    sim_->poll(0);
-    for (auto& w : workers_) w->tick();
-    if (coordinator_) coordinator_->tick();
-  }
-
-  bool runUntil(const std::function<bool()>& done, double timeout_s) {
-    const auto deadline = Clock::now() + std::chrono::duration<double>(timeout_s);
-    while (!done()) {
-      if (Clock::now() > deadline) return false;
-      turn();
-    }
-    return true;
-  }
-
-  /// Runs the session to its end, then a little longer so that its last
-  /// status and cancels reach the log. False on the time-out.
-  bool runSession(double timeout_s) {
-    const bool finished = runUntil([&] { return coordinator_->finished(); }, timeout_s);
-    const auto until = Clock::now() + std::chrono::milliseconds(300);
-    runUntil([&] { return Clock::now() > until; }, 1);
-    return finished;
   }
 
   void expectGoalGraspedOnServer() {
@@ -156,15 +91,7 @@ class InProcessSystemTest : public ::testing::Test {
     EXPECT_GT(fs::file_size(path), 0u) << path;
   }
 
-  std::shared_ptr<lcm::LCM> lcm_;
-  fs::path dir_;
-  std::unique_ptr<msg::Bus> sim_bus_, coordinator_bus_, test_bus_;
-  std::vector<std::unique_ptr<msg::Bus>> worker_buses_;
-  std::unique_ptr<sim_server::SimServer> sim_;
-  std::vector<std::unique_ptr<worker::Worker>> workers_;
-  std::unique_ptr<coordinator::Coordinator> coordinator_;
   sim::Snapshot start_;
-  std::vector<grtc_msgs::session_status_t> statuses_;
   std::vector<grtc_msgs::action_t> suggestions_;
 };
 
@@ -318,6 +245,22 @@ TEST_F(InProcessSystemTest, ConsoleActionsTakenOnce) {
 // it back as the action) works; a cancel ("*") stops the subproblem being
 // planned, the action fails as cancelled and the session asks again.
 // (The session is then stopped: the scene needs that push before a reach.)
+// An operator who never acts: the wait ends with T_overall, and the session
+// says so ("out_of_time"; it said "source_exhausted" when the console's wait,
+// timed from the coordinator's clock, ended a few ms before the session's).
+TEST_F(InProcessSystemTest, ConsoleSessionWithoutOperatorRunsOutOfTime) {
+  auto config = coordinatorConfig("console", "s-idle");
+  config.session.overall_time_s = 1.5;
+  startCoordinator(config);
+  ASSERT_TRUE(runSession(15));
+  const planner::SessionResult r = coordinator_->result();
+  EXPECT_FALSE(r.success);
+  EXPECT_EQ(r.failure_reason, "out_of_time");
+  EXPECT_EQ(r.proposed_actions, 0);
+  EXPECT_GE(r.total_time_s, 1.5);
+  EXPECT_LT(r.total_time_s, 2.5);
+}
+
 TEST_F(InProcessSystemTest, ConsoleSuggestionAcceptedAndCancel) {
   coordinator::CoordinatorConfig config = coordinatorConfig("console", "inproc-suggest");
   config.session.sample_only = {planner::SubproblemKind::kPush};  // a push that takes a while

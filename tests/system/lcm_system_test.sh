@@ -189,8 +189,16 @@ case $MODE in
     PIDS+=("$BRIDGE")
     "$BUILD"/planner/grtc-coordinator --executor bridge --source "scripted:$SRC/scenes/guidance/scene_02.jsonl" \
       --min-workers 2 --time-limit 20 --push-time-limit 10 --log-dir "$WORK" --session-id test-bridge --json \
+      --shelf-clearance 0.003 --grasp-margin 0.008 --grasp-lateral-margin 0.003 \
       >"$WORK/result.json" 2>"$WORK/coordinator.log"
     status=$?
+    # Margins for a robot: every request went out margined, and the workers planned with them.
+    stats=$("$BUILD"/planner/grtc-replay --stats "$WORK"/test-bridge*.lcmlog) || fail "grtc-replay --stats failed"
+    grep -q "| GRTC_PLAN_REQUEST_MARGINED | margined_plan_request_t | [1-9]" <<<"$stats" ||
+      fail "no margined plan requests in the log: $stats"
+    grep -q "| GRTC_PLAN_REQUEST |" <<<"$stats" && fail "plain plan requests in a session with margins"
+    grep -q "margins: shelf 0.003 m, grasp depth 0.008 m, lateral 0.003 m" "$WORK"/worker-*.log ||
+      fail "no worker planned with the margins"
     [[ $status -eq 0 || $status -eq 1 ]] || fail "coordinator exit $status"
     grep -q "start observed: adopted as state 2" "$WORK/bridge.log" || fail "the start state was not observed and adopted"
     grep -q "session test-bridge starts on .* from state 2 " "$WORK/coordinator.log" ||

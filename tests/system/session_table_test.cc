@@ -30,6 +30,7 @@
 #include "grtc/worker/worker.h"
 #include "grtc_msgs/action_t.hpp"
 #include "grtc_msgs/session_status_t.hpp"
+#include "system/inprocess_system.h"
 
 namespace grtc {
 namespace {
@@ -40,42 +41,11 @@ using Clock = std::chrono::steady_clock;
 const std::string kSource = GRTC_SOURCE_DIR;
 const std::string kScene = kSource + "/scenes/bench/scene_02.xml";
 
-class SessionTableTest : public ::testing::Test {
+class SessionTableTest : public test::InProcessSystem {
  protected:
-  void SetUp() override {
-    lcm_ = msg::connect("memq://");
-    dir_ = fs::path(testing::TempDir()) / ("grtc_session_table_" + std::to_string(getpid()));
-    fs::create_directories(dir_);
-    sim_bus_ = std::make_unique<msg::Bus>(lcm_, "sim-test");
-    sim_server::SimServerConfig sim_config;
-    sim_config.scene_period_s = 0.5;
-    sim_ = std::make_unique<sim_server::SimServer>(*sim_bus_, sim_server::serveSceneFile(kScene), sim_config);
-    for (const char* id : {"worker-a", "worker-b"}) {
-      worker_buses_.push_back(std::make_unique<msg::Bus>(lcm_, id));
-      workers_.push_back(std::make_unique<worker::Worker>(*worker_buses_.back(), id));
-    }
-    console_bus_ = std::make_unique<msg::Bus>(lcm_, "console-test");
-    console_bus_->subscribe<grtc_msgs::session_status_t>(
-        msg::channel::kSessionStatus, [this](const grtc_msgs::session_status_t& s) { statuses_.push_back(s); });
-    sim_->start();
-  }
-
-  void TearDown() override {
-    coordinator_.reset();
-    coordinator_bus_.reset();
-    workers_.clear();
-    worker_buses_.clear();
-    sim_.reset();
-    sim_bus_.reset();
-    console_bus_.reset();
-    lcm_.reset();
-    std::error_code ec;
-    if (!HasFailure()) fs::remove_all(dir_, ec);
-  }
+  void SetUp() override { startSystem(kScene, "grtc_session_table"); }
 
   void startSession(const std::string& id, double overall_s) {
-    coordinator_.reset();
-    coordinator_bus_.reset();
     statuses_.clear();
     coordinator::CoordinatorConfig c;
     c.session.overall_time_s = overall_s;
@@ -86,26 +56,7 @@ class SessionTableTest : public ::testing::Test {
     c.log_dir = dir_.string();
     c.min_workers = 2;
     c.system_wait_s = 10;
-    coordinator_bus_ = std::make_unique<msg::Bus>(lcm_, "coordinator-" + id);
-    coordinator_ = std::make_unique<coordinator::Coordinator>(*coordinator_bus_, c);
-  }
-
-  void turn() {
-    if (lcm_->handleTimeout(20) > 0)
-      for (int i = 0; i < 50 && lcm_->handleTimeout(0) > 0; ++i) {
-      }
-    sim_->poll(0);
-    for (auto& w : workers_) w->tick();
-    if (coordinator_) coordinator_->tick();
-  }
-
-  bool runUntil(const std::function<bool()>& done, double timeout_s) {
-    const auto deadline = Clock::now() + std::chrono::duration<double>(timeout_s);
-    while (!done()) {
-      if (Clock::now() > deadline) return false;
-      turn();
-    }
-    return true;
+    startCoordinator(c, "coordinator-" + id);
   }
 
   bool guidanceFor(int action_index) const {
@@ -125,25 +76,8 @@ class SessionTableTest : public ::testing::Test {
     a.target_x = x;
     a.target_y = y;
     a.guidance_s = 0.1;
-    ASSERT_TRUE(console_bus_->publish(msg::channel::kAction, a));
+    ASSERT_TRUE(test_bus_->publish(msg::channel::kAction, a));
   }
-
-  /// Runs the session to its end and a little longer, so that its last status reaches the log.
-  bool finish(double timeout_s) {
-    const bool done = runUntil([&] { return coordinator_->finished(); }, timeout_s);
-    const auto until = Clock::now() + std::chrono::milliseconds(300);
-    runUntil([&] { return Clock::now() > until; }, 1);
-    return done;
-  }
-
-  std::shared_ptr<lcm::LCM> lcm_;
-  fs::path dir_;
-  std::unique_ptr<msg::Bus> sim_bus_, coordinator_bus_, console_bus_;
-  std::vector<std::unique_ptr<msg::Bus>> worker_buses_;
-  std::unique_ptr<sim_server::SimServer> sim_;
-  std::vector<std::unique_ptr<worker::Worker>> workers_;
-  std::unique_ptr<coordinator::Coordinator> coordinator_;
-  std::vector<grtc_msgs::session_status_t> statuses_;
 };
 
 /// Copies `from` to `to` up to (without) the first final session status.
@@ -176,7 +110,7 @@ TEST_F(SessionTableTest, RowsAndTableFromRealSessionLogs) {
   startSession("table-fail", 3);
   ASSERT_TRUE(runUntil([&] { return guidanceFor(0); }, 15)) << "session 1 never asked for guidance";
   send("table-fail", 1, true);
-  ASSERT_TRUE(finish(20)) << "session 1 did not finish";
+  ASSERT_TRUE(runSession(20)) << "session 1 did not finish";
   const planner::SessionResult failed = coordinator_->result();
   ASSERT_FALSE(failed.success);
   const std::string failed_log = coordinator_->logPath();
@@ -187,7 +121,7 @@ TEST_F(SessionTableTest, RowsAndTableFromRealSessionLogs) {
   send("table-ok", 1, false, "obj_2", 1.4870942336888464, -0.14836306608744465);
   ASSERT_TRUE(runUntil([&] { return guidanceFor(1) || coordinator_->finished(); }, 30));
   send("table-ok", 2, true);
-  ASSERT_TRUE(finish(40)) << "session 2 did not finish";
+  ASSERT_TRUE(runSession(40)) << "session 2 did not finish";
   const planner::SessionResult ok = coordinator_->result();
   ASSERT_TRUE(ok.success) << ok.failure_reason;
   const std::string ok_log = coordinator_->logPath();

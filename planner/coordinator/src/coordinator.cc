@@ -825,6 +825,7 @@ void Coordinator::tick() {
         RemoteSolver solver(c, verifier);
         RemoteExecutor executor(c, verifier);
         planner::SessionBackends backends{&solver, &executor, [&c] { return c.stop_requested.load(); }};
+        backends.started = c.session_t0;  // one clock for the session and the console source's wait
         Clock::time_point last_line = Clock::now();
         auto on_progress = [&c, &last_line](const planner::SessionProgress& p) {
           bool publish = false;

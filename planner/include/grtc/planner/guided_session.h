@@ -10,9 +10,11 @@
 // "Reach": RTC planning with the time left of T_overall.
 #pragma once
 
+#include <chrono>
 #include <functional>
 #include <map>
 #include <memory>
+#include <optional>
 #include <set>
 #include <string>
 #include <vector>
@@ -113,6 +115,10 @@ struct SessionBackends {
   SubproblemSolver* solver = nullptr;
   PlanExecutor* executor = nullptr;
   std::function<bool()> should_stop;  ///< optional: cancels planning and ends the session
+  /// Optional: when T_overall started (default: when runGuidedSession is
+  /// called). A coordinator passes the instant it started the session, so
+  /// that its own waits for the operator end exactly when the session does.
+  std::optional<std::chrono::steady_clock::time_point> started = std::nullopt;
 };
 
 /// The seed of one planning call: distinct per action and phase, reproducible.
