@@ -24,6 +24,7 @@ void validate(const GuidedConfig& c) {
   positive(c.pushing_time_s, "push time limit");
   positive(c.target_diameter_m, "target diameter");
   if (c.max_actions < 1) throw InputError(fmt::format("max actions must be at least 1, got {}", c.max_actions));
+  if (c.reach_retries < 0) throw InputError(fmt::format("reach retries must be at least 0, got {}", c.reach_retries));
   if (!(c.shelf_clearance_m >= 0 && c.shelf_clearance_m <= kMaxShelfClearanceM))
     throw InputError(
         fmt::format("shelf clearance must be in [0, {}] m, got {}", kMaxShelfClearanceM, c.shelf_clearance_m));
@@ -70,8 +71,11 @@ class Session {
       if (action->isReach()) {
         result_.reached_reach_action = true;
         if (config_.stop_before_reach) return finish("");
-        if (std::optional<SessionResult> done = reach(index)) return *done;
-        continue;  // closed loop: the reach failed in execution; ask again from the observed state
+        // Closed loop: a reach that failed in execution is planned again from
+        // the observed state, then the source is asked again.
+        for (int attempt = 0; attempt <= config_.reach_retries; ++attempt)
+          if (std::optional<SessionResult> done = reach(index)) return *done;
+        continue;
       }
       ++result_.proposed_actions;
       ActionRecord record;

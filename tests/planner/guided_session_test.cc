@@ -221,6 +221,52 @@ TEST(GuidedSession, MarginsKeepEveryExecutedStateClearAndTheGoalDeepInside) {
   EXPECT_EQ(again.final_state, r.final_state);
 }
 
+// A robot whose first reach stops before it moves (as a bridge stops on
+// deviation); everything else it carries out as predicted.
+class FirstReachStops : public PlanExecutor {
+ public:
+  ExecutionOutcome execute(const sim::Snapshot& start, const Plan&, const sim::Snapshot& predicted,
+                           const std::string& label) override {
+    labels.push_back(label);
+    if (label == "reach" && !stopped_once) {
+      stopped_once = true;
+      return {false, "deviation", start};
+    }
+    return {true, "", predicted};
+  }
+  std::vector<std::string> labels;
+  bool stopped_once = false;
+};
+
+TEST(GuidedSession, ClosedLoopPlansAMissedReachAgainWithoutAskingTheSource) {
+  // The source says "reach" once (a scripted operator's last word) and the
+  // first reach's execution stops. Closed loop, the reach is planned again
+  // from the state the robot is in and succeeds; with no retries the source
+  // is asked again and has nothing more to say.
+  auto scene = test::load(blockedSpec());
+  const sim::Snapshot start = sim::World(scene).snapshot();
+  GuidedConfig config = blockedConfig();
+  config.replan_after_execution = true;
+  for (int retries : {2, 0}) {
+    config.reach_retries = retries;
+    ScriptedSource source({HighLevelAction::push("blocker", 1.50, 0.15), HighLevelAction::reach()}, "blocked");
+    FirstReachStops robot;
+    SessionBackends backends;
+    backends.executor = &robot;
+    const SessionResult r = runGuidedSession(scene, start, source, config, {}, backends);
+    EXPECT_EQ(r.failed_executions, 1) << retries;
+    EXPECT_EQ(r.failures.count("reach:execute:deviation"), 1u) << retries;
+    if (retries > 0) {
+      EXPECT_TRUE(r.success) << r.failure_reason;
+      EXPECT_EQ(robot.labels, (std::vector<std::string>{"action 0: approach+push", "reach", "reach"}));
+    } else {
+      EXPECT_FALSE(r.success);
+      EXPECT_EQ(r.failure_reason, "source_exhausted");
+      EXPECT_EQ(robot.labels, (std::vector<std::string>{"action 0: approach+push", "reach"}));
+    }
+  }
+}
+
 TEST(GuidedSession, MarginsOutOfRangeAreRejectedBeforePlanning) {
   auto scene = test::load(blockedSpec());
   sim::World world(scene);

@@ -50,10 +50,15 @@ struct GuidedConfig {
   /// that time the sampling planner on one kind of subproblem).
   std::set<SubproblemKind> sample_only;
   /// Closed loop (a robot executes): when the reach's execution fails (the
-  /// robot stopped, or the goal is not in the gripper as observed), ask the
-  /// source again from the observed state while time is left, instead of
-  /// ending the session. Pushes always go on from the observed state.
+  /// robot stopped, or the goal is not in the gripper as observed), plan the
+  /// reach again from the observed state, up to `reach_retries` times in a
+  /// row, then ask the source again, while time is left, instead of ending
+  /// the session. Pushes always go on from the observed state.
   bool replan_after_execution = false;
+  /// The operator (or heuristic) asked to reach; a reach that missed on the
+  /// robot is still what they want, and a scripted operator cannot say it
+  /// again.
+  int reach_retries = 2;
   /// Margins for plans a robot executes (0: the paper's rules). Every plan
   /// keeps the robot this far from the walls, and a straight reach ends with
   /// the goal this far inside the gripper where the shelf allows it (see
