@@ -7,6 +7,7 @@
 
 #include <chrono>
 #include <csignal>
+#include <optional>
 #include <nlohmann/json.hpp>
 
 #include "grtc/common/errors.h"
@@ -21,6 +22,13 @@ namespace {
 using namespace grtc;
 
 volatile std::sig_atomic_t g_stop = 0;
+
+/// The margins a session executed by a robot gets unless told otherwise
+/// (shelf clearance, grasp depth, grasp lateral; metres).
+struct Margins {
+  double shelf_clearance_m, grasp_depth_margin_m, grasp_lateral_margin_m;
+};
+constexpr Margins kRobotMargins{0.003, 0.008, 0.003};
 void onSignal(int) { g_stop = 1; }
 
 struct Options {
@@ -104,15 +112,20 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   app.add_flag("--open-loop", opt.open_loop,
                "with a bridge: a reach that fails in execution ends the session (default: re-plan from the observed state)");
-  app.add_option("--shelf-clearance", c.session.shelf_clearance_m,
-                 "plans keep the robot this far from the walls, m (for a robot: its pose is known to a few mm)")
-      ->capture_default_str();
-  app.add_option("--grasp-margin", c.session.grasp_depth_margin_m,
-                 "the reach ends with the goal this far inside palm face and fingertips, m")
-      ->capture_default_str();
-  app.add_option("--grasp-lateral-margin", c.session.grasp_lateral_margin_m,
-                 "... and this much nearer the middle of the finger gap, m")
-      ->capture_default_str();
+  // Margins: the paper's rules (0) with --executor sim, kRobotMargins with a
+  // robot (BENCHMARKS.md, Table II: they turn most missed grasps into successes).
+  std::optional<double> shelf_clearance, grasp_margin, grasp_lateral_margin;
+  app.add_option("--shelf-clearance", shelf_clearance,
+                 fmt::format("plans keep the robot this far from the walls, m (default 0; {} with --executor bridge)",
+                             kRobotMargins.shelf_clearance_m));
+  app.add_option("--grasp-margin", grasp_margin,
+                 fmt::format("straight reaches end with the goal this far inside palm face and fingertips where the "
+                             "shelf allows it, m (default 0; {} with --executor bridge)",
+                             kRobotMargins.grasp_depth_margin_m));
+  app.add_option("--grasp-lateral-margin", grasp_lateral_margin,
+                 fmt::format("... and this much nearer the middle of the finger gap, m (default 0; {} with --executor "
+                             "bridge)",
+                             kRobotMargins.grasp_lateral_margin_m));
   app.add_option("--time-limit", c.session.overall_time_s, "T_overall, seconds")->capture_default_str();
   app.add_option("--push-time-limit", c.session.pushing_time_s, "T_pushing, seconds")->capture_default_str();
   app.add_option("--seed", c.session.seed, "session seed (each subproblem derives its own)")->capture_default_str();
@@ -132,6 +145,11 @@ int main(int argc, char** argv) {
   app.add_option("--sample-only", sample_only, "phases that skip straight paths: approach, push, reach (benchmarks)")
       ->delimiter(',');
   app.callback([&] {
+    const bool robot = c.executor == "bridge";
+    c.session.shelf_clearance_m = shelf_clearance.value_or(robot ? kRobotMargins.shelf_clearance_m : 0.0);
+    c.session.grasp_depth_margin_m = grasp_margin.value_or(robot ? kRobotMargins.grasp_depth_margin_m : 0.0);
+    c.session.grasp_lateral_margin_m =
+        grasp_lateral_margin.value_or(robot ? kRobotMargins.grasp_lateral_margin_m : 0.0);
     c.session.try_direct = !no_direct;
     for (const std::string& phase : sample_only) {
       const auto kind = planner::parseSubproblemKind(phase);
