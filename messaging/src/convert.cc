@@ -94,21 +94,12 @@ planner::Subproblem subproblemOf(const plan_request_t& m, const sim::Scene& scen
   return sub;
 }
 
-PlanMargins marginsOf(const planner::Subproblem& sub) {
-  return {sub.config.limits.shelf_clearance_m, sub.grasp.depth_margin_m, sub.grasp.lateral_margin_m};
-}
-
-PlanMargins marginsOf(const grtc_msgs::margined_plan_request_t& m) {
+planner::ExecutionMargins marginsOf(const grtc_msgs::margined_plan_request_t& m) {
   return {m.shelf_clearance_m, m.grasp_depth_margin_m, m.grasp_lateral_margin_m};
 }
 
-void applyMargins(const PlanMargins& margins, planner::Subproblem& sub) {
-  sub.config.limits.shelf_clearance_m = margins.shelf_clearance_m;
-  sub.grasp.depth_margin_m = margins.grasp_depth_margin_m;
-  sub.grasp.lateral_margin_m = margins.grasp_lateral_margin_m;
-}
-
-grtc_msgs::margined_plan_request_t marginedRequestFor(const plan_request_t& req, const PlanMargins& margins) {
+grtc_msgs::margined_plan_request_t marginedRequestFor(const plan_request_t& req,
+                                                      const planner::ExecutionMargins& margins) {
   grtc_msgs::margined_plan_request_t m;
   m.request = req;
   m.shelf_clearance_m = margins.shelf_clearance_m;

@@ -23,12 +23,8 @@ using namespace grtc;
 
 volatile std::sig_atomic_t g_stop = 0;
 
-/// The margins a session executed by a robot gets unless told otherwise
-/// (shelf clearance, grasp depth, grasp lateral; metres).
-struct Margins {
-  double shelf_clearance_m, grasp_depth_margin_m, grasp_lateral_margin_m;
-};
-constexpr Margins kRobotMargins{0.003, 0.008, 0.003};
+/// The margins a session executed by a robot gets unless told otherwise.
+const planner::ExecutionMargins kRobotMargins{0.003, 0.008, 0.003};
 void onSignal(int) { g_stop = 1; }
 
 struct Options {
@@ -49,9 +45,9 @@ nlohmann::json toJson(const planner::SessionResult& r, const coordinator::Coordi
             {"race", opt.config.race},
             {"executor", opt.config.executor},
             {"closed_loop", opt.config.session.replan_after_execution},
-            {"shelf_clearance_m", opt.config.session.shelf_clearance_m},
-            {"grasp_depth_margin_m", opt.config.session.grasp_depth_margin_m},
-            {"grasp_lateral_margin_m", opt.config.session.grasp_lateral_margin_m}});
+            {"shelf_clearance_m", opt.config.session.margins.shelf_clearance_m},
+            {"grasp_depth_margin_m", opt.config.session.margins.grasp_depth_margin_m},
+            {"grasp_lateral_margin_m", opt.config.session.margins.grasp_lateral_margin_m}});
   return j;
 }
 
@@ -145,11 +141,10 @@ int main(int argc, char** argv) {
   app.add_option("--sample-only", sample_only, "phases that skip straight paths: approach, push, reach (benchmarks)")
       ->delimiter(',');
   app.callback([&] {
-    const bool robot = c.executor == "bridge";
-    c.session.shelf_clearance_m = shelf_clearance.value_or(robot ? kRobotMargins.shelf_clearance_m : 0.0);
-    c.session.grasp_depth_margin_m = grasp_margin.value_or(robot ? kRobotMargins.grasp_depth_margin_m : 0.0);
-    c.session.grasp_lateral_margin_m =
-        grasp_lateral_margin.value_or(robot ? kRobotMargins.grasp_lateral_margin_m : 0.0);
+    const planner::ExecutionMargins defaults = c.executor == "bridge" ? kRobotMargins : planner::ExecutionMargins{};
+    c.session.margins = {shelf_clearance.value_or(defaults.shelf_clearance_m),
+                         grasp_margin.value_or(defaults.grasp_depth_margin_m),
+                         grasp_lateral_margin.value_or(defaults.grasp_lateral_margin_m)};
     c.session.try_direct = !no_direct;
     for (const std::string& phase : sample_only) {
       const auto kind = planner::parseSubproblemKind(phase);

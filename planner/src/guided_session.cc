@@ -25,9 +25,7 @@ void validate(const GuidedConfig& c) {
   positive(c.target_diameter_m, "target diameter");
   if (c.max_actions < 1) throw InputError(fmt::format("max actions must be at least 1, got {}", c.max_actions));
   if (c.reach_retries < 0) throw InputError(fmt::format("reach retries must be at least 0, got {}", c.reach_retries));
-  if (!(c.shelf_clearance_m >= 0 && c.shelf_clearance_m <= kMaxShelfClearanceM))
-    throw InputError(
-        fmt::format("shelf clearance must be in [0, {}] m, got {}", kMaxShelfClearanceM, c.shelf_clearance_m));
+  validateShelfClearance(c.margins.shelf_clearance_m);
 }
 
 void append(Plan& to, const Plan& from) {
@@ -38,7 +36,7 @@ void append(Plan& to, const Plan& from) {
 // The rules plans keep (approach states, retreats, every subproblem).
 sim::ValidityLimits planningLimits(const GuidedConfig& config) {
   sim::ValidityLimits limits;
-  limits.shelf_clearance_m = config.shelf_clearance_m;
+  limits.shelf_clearance_m = config.margins.shelf_clearance_m;
   return limits;
 }
 
@@ -122,11 +120,9 @@ class Session {
                                reach ? "reach the goal" : describe(action));
     sub.config.seed = subproblemSeed(config_.seed, index, kind);
     sub.config.try_direct = config_.try_direct && !config_.sample_only.count(kind);
-    sub.config.limits = planningLimits(config_);
-    if (reach) {
-      sub.grasp.depth_margin_m = config_.grasp_depth_margin_m;
-      sub.grasp.lateral_margin_m = config_.grasp_lateral_margin_m;
-    }
+    ExecutionMargins margins = config_.margins;
+    if (!reach) margins.grasp_depth_margin_m = margins.grasp_lateral_margin_m = 0;  // only a reach grasps
+    applyMargins(margins, sub);
     return sub;
   }
 
@@ -336,10 +332,7 @@ SessionResult runGuidedSession(const std::shared_ptr<const sim::Scene>& scene, c
   if (static_cast<int>(start.size()) != scene->snapshotSize())
     throw InputError(fmt::format("start snapshot has {} values, scene {} needs {}", start.size(),
                                  scene->label(), scene->snapshotSize()));
-  sim::GraspTolerance grasp;
-  grasp.depth_margin_m = config.grasp_depth_margin_m;
-  grasp.lateral_margin_m = config.grasp_lateral_margin_m;
-  validateGraspTolerance(*scene, grasp);
+  validateGraspTolerance(*scene, graspToleranceOf(config.margins));
   return Session(scene, start, source, config, progress, backends).run();
 }
 

@@ -62,9 +62,12 @@ void validate(const RtcConfig& c) {
   positive(c.space.projection_cell_m, "KPIECE cell size");
   if (!(c.goal_bias >= 0 && c.goal_bias <= 1))
     throw InputError(fmt::format("goal bias must be in [0, 1], got {}", c.goal_bias));
-  if (!(c.limits.shelf_clearance_m >= 0 && c.limits.shelf_clearance_m <= kMaxShelfClearanceM))
-    throw InputError(fmt::format("shelf clearance must be in [0, {}] m, got {}", kMaxShelfClearanceM,
-                                 c.limits.shelf_clearance_m));
+  validateShelfClearance(c.limits.shelf_clearance_m);
+}
+
+void validateShelfClearance(double clearance_m) {
+  if (!(clearance_m >= 0 && clearance_m <= kMaxShelfClearanceM))
+    throw InputError(fmt::format("shelf clearance must be in [0, {}] m, got {}", kMaxShelfClearanceM, clearance_m));
 }
 
 void seedOmpl(unsigned seed) {

@@ -23,6 +23,27 @@ std::optional<SubproblemKind> parseSubproblemKind(std::string_view name) {
   return std::nullopt;
 }
 
+std::string describe(const ExecutionMargins& m) {
+  return fmt::format("shelf {:g} m, grasp depth {:g} m, lateral {:g} m", m.shelf_clearance_m, m.grasp_depth_margin_m,
+                     m.grasp_lateral_margin_m);
+}
+
+ExecutionMargins marginsOf(const Subproblem& sub) {
+  return {sub.config.limits.shelf_clearance_m, sub.grasp.depth_margin_m, sub.grasp.lateral_margin_m};
+}
+
+void applyMargins(const ExecutionMargins& margins, Subproblem& sub) {
+  sub.config.limits.shelf_clearance_m = margins.shelf_clearance_m;
+  sub.grasp = graspToleranceOf(margins);
+}
+
+sim::GraspTolerance graspToleranceOf(const ExecutionMargins& margins) {
+  sim::GraspTolerance t;
+  t.depth_margin_m = margins.grasp_depth_margin_m;
+  t.lateral_margin_m = margins.grasp_lateral_margin_m;
+  return t;
+}
+
 void validateGraspTolerance(const sim::Scene& scene, const sim::GraspTolerance& t) {
   const sim::GripperGeometry& g = scene.gripper();
   const double r = scene.goal().footprint_radius_m;

@@ -203,9 +203,7 @@ TEST(GuidedSession, MarginsKeepEveryExecutedStateClearAndTheGoalDeepInside) {
   // window, 3 mm from its sides.
   auto scene = test::load(blockedSpec());
   GuidedConfig config = blockedConfig();
-  config.shelf_clearance_m = 0.01;
-  config.grasp_depth_margin_m = 0.008;
-  config.grasp_lateral_margin_m = 0.003;
+  config.margins = {0.01, 0.008, 0.003};
   const SessionResult r = runBlocked(scene, config);
   ASSERT_TRUE(r.success) << r.failure_reason;
   sim::ValidityLimits clear;
@@ -272,18 +270,18 @@ TEST(GuidedSession, MarginsOutOfRangeAreRejectedBeforePlanning) {
   sim::World world(scene);
   ScriptedSource source({HighLevelAction::reach()}, "reach");
   GuidedConfig config;
-  config.shelf_clearance_m = 0.2;
+  config.margins.shelf_clearance_m = 0.2;
   EXPECT_THROW(runGuidedSession(scene, world.snapshot(), source, config), InputError);
-  config.shelf_clearance_m = 0.0;
-  config.grasp_depth_margin_m = 0.03;  // the window is about 2.2 cm each side of its middle
+  config.margins.shelf_clearance_m = 0.0;
+  config.margins.grasp_depth_margin_m = 0.03;  // the window is about 2.2 cm each side of its middle
   try {
     runGuidedSession(scene, world.snapshot(), source, config);
     FAIL() << "a 3 cm depth margin was accepted";
   } catch (const InputError& e) {
     EXPECT_NE(std::string(e.what()).find("grasp depth margin"), std::string::npos) << e.what();
   }
-  config.grasp_depth_margin_m = 0.0;
-  config.grasp_lateral_margin_m = -0.001;
+  config.margins.grasp_depth_margin_m = 0.0;
+  config.margins.grasp_lateral_margin_m = -0.001;
   EXPECT_THROW(runGuidedSession(scene, world.snapshot(), source, config), InputError);
 }
 

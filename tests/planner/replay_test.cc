@@ -271,8 +271,8 @@ TEST_F(ReplayTest, MarginedRequestsAreReplannedWithTheirMargins) {
   // against the plain request differs (its straight path stops 8 mm earlier).
   auto scene = sim::Scene::loadString(*mjcf_, "easy.xml");
   planner::Subproblem sub = msg::subproblemOf(*request_, *scene);
-  const msg::PlanMargins margins{0.01, 0.008, 0.003};
-  msg::applyMargins(margins, sub);
+  const planner::ExecutionMargins margins{0.01, 0.008, 0.003};
+  planner::applyMargins(margins, sub);
   const planner::PlanResult planned = planner::solveSubproblem(scene, sub);
   ASSERT_TRUE(planned.success) << planned.failure_reason;
   const grtc_msgs::plan_result_t result = msg::resultMessageFor(planned, *request_, "worker-a");
@@ -292,7 +292,7 @@ TEST_F(ReplayTest, MarginedRequestsAreReplannedWithTheirMargins) {
   const ReplayReport r = replayLog(write("margined", true), options);
   ASSERT_EQ(r.requests.size(), 1u);
   EXPECT_EQ(r.requests[0].margins.grasp_depth_margin_m, 0.008);
-  EXPECT_TRUE(timelineHas(r, "margins: shelf 0.01 m, grasp 0.008/0.003 m"));
+  EXPECT_TRUE(timelineHas(r, "margins: shelf 0.01 m, grasp depth 0.008 m, lateral 0.003 m"));
   ASSERT_EQ(r.replans.size(), 1u);
   EXPECT_EQ(r.replans[0].status, ReplanStatus::kReproduced) << r.replans[0].reason;
   const ReplayReport plain = replayLog(write("margined_as_plain", false), options);

@@ -246,8 +246,8 @@ TEST_F(WorkerTest, MarginedRequestPlansWithItsMargins) {
   ASSERT_NO_FATAL_FAILURE(giveScene(easy));
   planner::Subproblem plain = reachSubproblem(easy, /*try_direct=*/true);
   planner::Subproblem margined = plain;
-  const msg::PlanMargins margins{0.01, 0.008, 0.003};
-  msg::applyMargins(margins, margined);
+  const planner::ExecutionMargins margins{0.01, 0.008, 0.003};
+  planner::applyMargins(margins, margined);
   grtc_msgs::margined_plan_request_t m = msg::marginedRequestFor(request(margined, easy, "s/0/reach/m"), margins);
   ASSERT_TRUE(test_bus.publish(channel::kPlanRequestMargined, m));
   const plan_result_t r = awaitResult("s/0/reach/m");

@@ -21,22 +21,13 @@
 #include <vector>
 
 #include "grtc/common/errors.h"
-#include "grtc/coordinator/coordinator.h"
-#include "grtc/messaging/bus.h"
-#include "grtc/messaging/channels.h"
 #include "grtc/replay/session_replay.h"
 #include "grtc/replay/session_table.h"
-#include "grtc/sim_server/sim_server.h"
-#include "grtc/worker/worker.h"
 #include "grtc_msgs/action_t.hpp"
-#include "grtc_msgs/session_status_t.hpp"
 #include "system/inprocess_system.h"
 
 namespace grtc {
 namespace {
-
-namespace fs = std::filesystem;
-using Clock = std::chrono::steady_clock;
 
 const std::string kSource = GRTC_SOURCE_DIR;
 const std::string kScene = kSource + "/scenes/bench/scene_02.xml";

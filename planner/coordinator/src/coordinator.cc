@@ -536,15 +536,13 @@ class RemoteSolver : public planner::SubproblemSolver {
   // A subproblem with margins (plans a robot executes) travels as a
   // margined_plan_request_t; every other as the plain request.
   void publishRequest(grtc_msgs::plan_request_t& request, const planner::Subproblem& sub) {
-    const msg::PlanMargins margins = msg::marginsOf(sub);
+    const planner::ExecutionMargins margins = planner::marginsOf(sub);
     if (!margins.any()) {
       c_.bus.publish(ch::kPlanRequest, request);
       return;
     }
     grtc_msgs::margined_plan_request_t m = msg::marginedRequestFor(request, margins);
     c_.bus.publish(ch::kPlanRequestMargined, m);
-    m.request.header = m.header;  // the request as it went out
-    request = m.request;
   }
 
   planner::PlanResult finishAll(std::vector<Attempt>& attempts, std::unique_lock<std::mutex>&, const std::string& why,

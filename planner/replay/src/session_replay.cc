@@ -194,7 +194,7 @@ class Reader {
   }
   void onRequest(const plan_request_t& m, const std::string&, double t) { onRequestWith(m, {}, t); }
 
-  void onRequestWith(const plan_request_t& m, const msg::PlanMargins& margins, double t) {
+  void onRequestWith(const plan_request_t& m, const planner::ExecutionMargins& margins, double t) {
     if (request_index_.count(m.request_id)) return;  // re-sent: requests are idempotent
     request_index_[m.request_id] = r_.requests.size();
     r_.requests.push_back({t, m, margins, std::nullopt, false});
@@ -204,9 +204,7 @@ class Reader {
          fmt::format("request {}: {}{} (action {}), worker {}, {} seed {}, budget {:.1f} s{}{}", m.request_id,
                      kindName(m.kind), target, m.action_index, m.worker_id, plannerName(m.planner), m.seed,
                      m.time_limit_s, m.try_direct ? ", try_direct" : "",
-                     margins.any() ? fmt::format(", margins: shelf {:g} m, grasp {:g}/{:g} m", margins.shelf_clearance_m,
-                                                 margins.grasp_depth_margin_m, margins.grasp_lateral_margin_m)
-                                   : ""));
+                     margins.any() ? ", margins: " + planner::describe(margins) : ""));
   }
 
   void onResult(const grtc_msgs::plan_result_t& m, const std::string&, double t) {
@@ -363,7 +361,7 @@ ReplanOutcome replanRequest(const RecordedRequest& rec, const std::shared_ptr<co
   planner::Subproblem sub;
   try {
     sub = msg::subproblemOf(rec.request, *scene);
-    msg::applyMargins(rec.margins, sub);
+    planner::applyMargins(rec.margins, sub);
   } catch (const InputError& e) {
     o.reason = e.what();
     return o;

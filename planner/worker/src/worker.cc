@@ -182,7 +182,7 @@ void Worker::onScene(const grtc_msgs::scene_t& m) {
   }
 }
 
-void Worker::onRequest(const plan_request_t& m, const msg::PlanMargins& margins) {
+void Worker::onRequest(const plan_request_t& m, const planner::ExecutionMargins& margins) {
   if (m.worker_id != id_) return;  // every worker hears every request
   std::lock_guard<std::mutex> lock(mutex_);
   if (stopped_) return;
@@ -241,12 +241,12 @@ std::shared_ptr<const sim::Scene> Worker::sceneLocked(const std::string& scene_i
   return nullptr;
 }
 
-void Worker::startLocked(const plan_request_t& req, const msg::PlanMargins& margins,
+void Worker::startLocked(const plan_request_t& req, const planner::ExecutionMargins& margins,
                          std::shared_ptr<const sim::Scene> scene) {
   planner::Subproblem sub;
   try {
     sub = msg::subproblemOf(req, *scene);
-    msg::applyMargins(margins, sub);
+    planner::applyMargins(margins, sub);
   } catch (const InputError& e) {
     planner::PlanResult r;
     r.failure_reason = bounded(std::string("bad_request: ") + e.what());
@@ -264,10 +264,7 @@ void Worker::startLocked(const plan_request_t& req, const msg::PlanMargins& marg
   current_since_ = Clock::now();
   spdlog::info("{}: started {} ({}, {}, seed {}, limit {:g} s, session {}{})", id_, req.request_id, kindName(req.kind),
                plannerName(req.planner), req.seed, req.time_limit_s, req.session_id,
-               margins.any() ? fmt::format(", margins: shelf {:g} m, grasp depth {:g} m, lateral {:g} m",
-                                           margins.shelf_clearance_m, margins.grasp_depth_margin_m,
-                                           margins.grasp_lateral_margin_m)
-                             : "");
+               margins.any() ? ", margins: " + planner::describe(margins) : "");
   thread_ = std::thread(&Worker::plan, this, req, std::move(sub), std::move(scene));
   heartbeatLocked();
 }

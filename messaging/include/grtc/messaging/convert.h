@@ -45,19 +45,11 @@ grtc_msgs::plan_request_t requestFor(const planner::Subproblem& sub, const std::
 /// The subproblem a request describes; throws InputError if it does not fit `scene`.
 planner::Subproblem subproblemOf(const grtc_msgs::plan_request_t& req, const sim::Scene& scene);
 
-/// The margins of a subproblem a robot will execute (margined_plan_request_t).
-struct PlanMargins {
-  double shelf_clearance_m = 0.0;
-  double grasp_depth_margin_m = 0.0;
-  double grasp_lateral_margin_m = 0.0;
-  bool any() const { return shelf_clearance_m != 0 || grasp_depth_margin_m != 0 || grasp_lateral_margin_m != 0; }
-};
-PlanMargins marginsOf(const planner::Subproblem& sub);
-PlanMargins marginsOf(const grtc_msgs::margined_plan_request_t& m);
-/// Puts the margins into `sub` (config.limits and grasp).
-void applyMargins(const PlanMargins& margins, planner::Subproblem& sub);
+/// The margins a margined_plan_request_t carries (planner::applyMargins puts them into a subproblem).
+planner::ExecutionMargins marginsOf(const grtc_msgs::margined_plan_request_t& m);
 /// `req` with margins, for GRTC_PLAN_REQUEST_MARGINED.
-grtc_msgs::margined_plan_request_t marginedRequestFor(const grtc_msgs::plan_request_t& req, const PlanMargins& margins);
+grtc_msgs::margined_plan_request_t marginedRequestFor(const grtc_msgs::plan_request_t& req,
+                                                      const planner::ExecutionMargins& margins);
 
 grtc_msgs::plan_result_t resultMessageFor(const planner::PlanResult& r, const grtc_msgs::plan_request_t& req,
                                           const std::string& worker_id);

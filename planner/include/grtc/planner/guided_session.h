@@ -64,9 +64,7 @@ struct GuidedConfig {
   /// the goal this far inside the gripper where the shelf allows it (see
   /// reachGoal); success is judged by the plain predicate on the state the
   /// executor reports.
-  double shelf_clearance_m = 0.0;
-  double grasp_depth_margin_m = 0.0;
-  double grasp_lateral_margin_m = 0.0;
+  ExecutionMargins margins;
 };
 
 /// What a session is doing, for live displays.

@@ -44,6 +44,8 @@ struct PlanningProgress {
 
 /// Largest shelf clearance a plan may ask for (the shelf is 0.584 m wide).
 inline constexpr double kMaxShelfClearanceM = 0.05;
+/// Throws InputError unless 0 <= clearance <= kMaxShelfClearanceM.
+void validateShelfClearance(double clearance_m);
 
 struct RtcConfig {
   PlannerKind planner = PlannerKind::kKpiece;

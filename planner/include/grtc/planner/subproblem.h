@@ -34,6 +34,22 @@ struct Subproblem {
   RtcConfig config;
 };
 
+/// Margins for plans a robot executes; zero: the paper's rules. The shelf
+/// clearance binds every subproblem (RtcConfig::limits), the grasp margins the
+/// reach's straight paths (reachGoal).
+struct ExecutionMargins {
+  double shelf_clearance_m = 0.0;
+  double grasp_depth_margin_m = 0.0;
+  double grasp_lateral_margin_m = 0.0;
+  bool any() const { return shelf_clearance_m != 0 || grasp_depth_margin_m != 0 || grasp_lateral_margin_m != 0; }
+};
+/// "shelf 0.003 m, grasp depth 0.008 m, lateral 0.003 m" (logs, timelines).
+std::string describe(const ExecutionMargins& m);
+ExecutionMargins marginsOf(const Subproblem& sub);
+/// Puts the margins into `sub` (config.limits and grasp).
+void applyMargins(const ExecutionMargins& margins, Subproblem& sub);
+sim::GraspTolerance graspToleranceOf(const ExecutionMargins& margins);
+
 /// Throws InputError unless the goal's footprint still fits the grasp window
 /// `tolerance`'s margins leave in the gripper of `scene`.
 void validateGraspTolerance(const sim::Scene& scene, const sim::GraspTolerance& tolerance);

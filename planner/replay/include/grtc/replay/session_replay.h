@@ -70,7 +70,7 @@ struct TimelineEntry {
 struct RecordedRequest {
   double t_s = 0.0;
   grtc_msgs::plan_request_t request;
-  msg::PlanMargins margins;  ///< zero unless it came as a margined_plan_request_t
+  planner::ExecutionMargins margins;  ///< zero unless it came as a margined_plan_request_t
   std::optional<grtc_msgs::plan_result_t> result;
   bool cancelled = false;  ///< a plan_cancel_t named it
 };

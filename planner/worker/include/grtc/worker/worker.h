@@ -82,12 +82,12 @@ class Worker {
   enum class Phase { kIdle, kWaitingForScene, kPlanning };
 
   void onScene(const grtc_msgs::scene_t& m);
-  void onRequest(const grtc_msgs::plan_request_t& m, const msg::PlanMargins& margins);
+  void onRequest(const grtc_msgs::plan_request_t& m, const planner::ExecutionMargins& margins);
   void onCancel(const grtc_msgs::plan_cancel_t& m);
 
   // All *Locked functions need mutex_ held.
   std::shared_ptr<const sim::Scene> sceneLocked(const std::string& scene_id);
-  void startLocked(const grtc_msgs::plan_request_t& req, const msg::PlanMargins& margins,
+  void startLocked(const grtc_msgs::plan_request_t& req, const planner::ExecutionMargins& margins,
                    std::shared_ptr<const sim::Scene> scene);
   void plan(grtc_msgs::plan_request_t req, planner::Subproblem sub, std::shared_ptr<const sim::Scene> scene);
   /// Publishes a result for `req` (remembered unless `remember` is false),
@@ -107,7 +107,7 @@ class Worker {
   mutable std::mutex mutex_;
   Phase phase_ = Phase::kIdle;
   grtc_msgs::plan_request_t current_;   ///< valid unless idle
-  msg::PlanMargins current_margins_;    ///< of current_ (zero: it came as a plain plan_request_t)
+  planner::ExecutionMargins current_margins_;    ///< of current_ (zero: it came as a plain plan_request_t)
   Clock::time_point current_since_;     ///< when it was received (waiting) or started (planning)
   std::atomic<bool> cancel_{false};
   std::thread thread_;
