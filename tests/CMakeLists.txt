@@ -181,6 +181,9 @@ grtc_cli_test(coordinator_help 0 ${coord_cli} --help)
 grtc_cli_test(coordinator_bad_race --stderr "^grtc-coordinator: race must be 1..16" 2 ${coord_cli} --race 0 --lcm-url memq://)
 grtc_cli_test(coordinator_bad_source --stderr "^grtc-coordinator: .*source" 2 ${coord_cli} --source nope --lcm-url memq://)
 grtc_cli_test(coordinator_no_system 4 ${coord_cli} --lcm-url memq:// --wait 0.5 --log-dir ${GRTC_CLI_OUT})
+grtc_cli_test(coordinator_bad_clearance --stderr "^grtc-coordinator: shelf clearance must be in \\[0, 0.05\\] m, got 0.2" 2 ${coord_cli} --shelf-clearance 0.2 --lcm-url memq://)
+grtc_cli_test(coordinator_bad_grasp_margin --stderr "^grtc-coordinator: grasp depth margin must be in" 2 ${coord_cli} --executor bridge --grasp-margin -0.01 --lcm-url memq://)
+grtc_cli_test(coordinator_bad_time_limit --stderr "^grtc-coordinator: overall time limit" 2 ${coord_cli} --time-limit 0 --lcm-url memq://)
 
 # The whole system in one process: state server, two workers and a coordinator
 # on one shared memq:// bus, driven from the test's loop.

@@ -18,15 +18,6 @@ double secondsSince(Clock::time_point t0) {
   return std::chrono::duration<double>(Clock::now() - t0).count();
 }
 
-void validate(const GuidedConfig& c) {
-  auto positive = requirePositive;
-  positive(c.overall_time_s, "overall time limit");
-  positive(c.pushing_time_s, "push time limit");
-  positive(c.target_diameter_m, "target diameter");
-  if (c.max_actions < 1) throw InputError(fmt::format("max actions must be at least 1, got {}", c.max_actions));
-  if (c.reach_retries < 0) throw InputError(fmt::format("reach retries must be at least 0, got {}", c.reach_retries));
-  validateShelfClearance(c.margins.shelf_clearance_m);
-}
 
 void append(Plan& to, const Plan& from) {
   to.controls.insert(to.controls.end(), from.controls.begin(), from.controls.end());
@@ -318,6 +309,20 @@ std::string outcomeClass(const SessionResult& r) {
   const std::string& f = r.failure_reason;
   const bool execution = f.rfind("execute:", 0) == 0 || f.find(":execute:") != std::string::npos;
   return execution ? "execution_failure" : "planning_failure";
+}
+
+void validate(const GuidedConfig& c) {
+  auto positive = requirePositive;
+  positive(c.overall_time_s, "overall time limit");
+  positive(c.pushing_time_s, "push time limit");
+  positive(c.target_diameter_m, "target diameter");
+  if (c.max_actions < 1) throw InputError(fmt::format("max actions must be at least 1, got {}", c.max_actions));
+  if (c.reach_retries < 0) throw InputError(fmt::format("reach retries must be at least 0, got {}", c.reach_retries));
+  validateShelfClearance(c.margins.shelf_clearance_m);
+  // How much grasp margin fits is the scene's gripper's (validateGraspTolerance).
+  for (const auto& [value, name] : {std::pair{c.margins.grasp_depth_margin_m, "grasp depth margin"},
+                                    std::pair{c.margins.grasp_lateral_margin_m, "grasp lateral margin"}})
+    if (!(value >= 0 && value <= 0.05)) throw InputError(fmt::format("{} must be in [0, 0.05] m, got {}", name, value));
 }
 
 unsigned subproblemSeed(unsigned session_seed, int action_index, SubproblemKind kind) {

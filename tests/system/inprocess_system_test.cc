@@ -254,6 +254,19 @@ TEST_F(InProcessSystemTest, ConsoleSessionWithoutOperatorRunsOutOfTime) {
   EXPECT_LT(r.total_time_s, 2.5);
 }
 
+// A grasp margin wider than this scene's gripper allows is known only once
+// the scene is: the session ends as bad input (exit 2) naming the margin.
+TEST_F(InProcessSystemTest, GraspMarginTheGripperCannotTakeIsBadInput) {
+  auto config = coordinatorConfig(kScript, "s-wide-margin");
+  config.session.margins.grasp_depth_margin_m = 0.04;
+  startCoordinator(config);
+  ASSERT_TRUE(runSession(15));
+  const planner::SessionResult r = coordinator_->result();
+  EXPECT_FALSE(r.success);
+  EXPECT_EQ(r.failure_reason.rfind("bad_input: grasp depth margin 0.04 m: must be in [0, ", 0), 0u) << r.failure_reason;
+  EXPECT_EQ(coordinator_->exitCode(), kExitBadInput);
+}
+
 TEST_F(InProcessSystemTest, ConsoleSuggestionAcceptedAndCancel) {
   coordinator::CoordinatorConfig config = coordinatorConfig("console", "inproc-suggest");
   config.session.sample_only = {planner::SubproblemKind::kPush};  // a push that takes a while

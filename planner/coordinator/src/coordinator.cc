@@ -62,6 +62,7 @@ void validate(const CoordinatorConfig& c) {
   if (c.executor != "sim" && c.executor != "bridge")
     throw InputError(fmt::format("--executor: '{}' is neither 'sim' nor 'bridge'", c.executor));
   requirePositive(c.status_rate_hz, "status rate");
+  planner::validate(c.session);
 }
 
 // Everything the LCM handlers learn, shared with the session thread.
@@ -844,10 +845,16 @@ void Coordinator::tick() {
         };
         planner::SessionResult r;
         std::string internal_error;
+        int error_exit = kExitInternal;
         try {
           OutcomeReporter source(c, *c.source);
           r = planner::runGuidedSession(scene, start_state, source, c.config.session, on_progress, backends);
           source.flush(r);
+        } catch (const InputError& e) {  // a setting this scene cannot take (a grasp margin too wide)
+          internal_error = e.what();
+          error_exit = kExitBadInput;
+          r.failure_reason = "bad_input: " + internal_error;
+          spdlog::error("{}", internal_error);
         } catch (const std::exception& e) {
           internal_error = e.what();
           r.failure_reason = "error: " + internal_error;
@@ -856,7 +863,7 @@ void Coordinator::tick() {
           std::lock_guard<std::mutex> lock(c.mutex);
           c.result = std::move(r);
           c.state = c.result.success ? "succeeded" : "failed";
-          c.exit_code = c.result.success ? kExitOk : internal_error.empty() ? kExitNoSolution : kExitInternal;
+          c.exit_code = c.result.success ? kExitOk : internal_error.empty() ? kExitNoSolution : error_exit;
           c.finished = true;
         }
         c.publishStatus();

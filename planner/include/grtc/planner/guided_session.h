@@ -124,6 +124,9 @@ struct SessionBackends {
   std::optional<std::chrono::steady_clock::time_point> started = std::nullopt;
 };
 
+/// Throws InputError naming the first bad setting (what needs no scene).
+void validate(const GuidedConfig& config);
+
 /// The seed of one planning call: distinct per action and phase, reproducible.
 unsigned subproblemSeed(unsigned session_seed, int action_index, SubproblemKind kind);
 
