@@ -8,10 +8,13 @@
 #include <ctime>
 #include <fstream>
 #include <memory>
+#include <numbers>
+#include <random>
 #include <sstream>
 
 #include "bench_scenes.h"
 #include "grtc/common/errors.h"
+#include "grtc/sim/plane_cylinder.h"
 #include "grtc/sim/scene.h"
 #include "grtc/sim/world.h"
 
@@ -43,6 +46,34 @@ std::shared_ptr<const Scene> loadXml(const std::string& xml, const std::string& 
 std::shared_ptr<const Scene> loadSpec(const sim::SceneSpec& spec, const PhysicsConfig& cfg,
                                       const PhysicsBenchOptions& opt) {
   return loadXml(sim::toMjcf(spec), spec.model_name, cfg, opt);
+}
+
+// Yaws from a seeded stream: top 53 bits of each draw, identical everywhere.
+class YawStream {
+ public:
+  explicit YawStream(uint64_t seed) : engine_(seed) {}
+  double next() {
+    return std::numbers::pi * (2.0 * static_cast<double>(engine_() >> 11) * 0x1.0p-53 - 1.0);
+  }
+
+ private:
+  std::mt19937_64 engine_;
+};
+
+// Every cylinder's start orientation turned by a random yaw about world z
+// (qpos0 is what mj_resetData starts from).
+void randomizeCylinderYaws(mjModel* m, uint64_t seed) {
+  YawStream yaws(seed);
+  for (int b = 1; b < m->nbody; ++b) {
+    if (m->body_jntnum[b] != 1 || m->jnt_type[m->body_jntadr[b]] != mjJNT_FREE) continue;
+    if (m->geom_type[m->body_geomadr[b]] != mjGEOM_CYLINDER) continue;
+    mjtNum* q = m->qpos0 + m->jnt_qposadr[m->body_jntadr[b]] + 3;
+    const double yaw = yaws.next();
+    const mjtNum turn[4] = {std::cos(0.5 * yaw), 0, 0, std::sin(0.5 * yaw)};
+    mjtNum turned[4];
+    mju_mulQuat(turned, turn, q);
+    mju_copy4(q, turned);
+  }
 }
 
 // Where a scripted push ends, and where the base should have ended.
@@ -108,6 +139,32 @@ DeviationSpread measureSpread(const std::vector<PushCase>& pushes, const Physics
   if (!devs.empty()) {
     spread.median_mm = devs[devs.size() / 2];
     spread.max_mm = devs.back();
+  }
+  return spread;
+}
+
+YawSpread measureYawSpread(const std::vector<PushCase>& pushes, const PhysicsConfig& cfg,
+                           const PhysicsBenchOptions& opt) {
+  YawSpread spread;
+  for (size_t c = 0; c < pushes.size(); ++c) {
+    const ScriptOutcome at_zero = runScript(loadSpec(pushes[c].spec, cfg, opt), pushes[c].script);
+    for (int draw = 0; draw < opt.yaw_draws; ++draw) {
+      PushCase yawed = pushes[c];
+      YawStream yaws(1000 * (c + 1) + static_cast<uint64_t>(draw));
+      for (sim::ObjectSpec& o : yawed.spec.objects) o.yaw = yaws.next();
+      const ScriptOutcome run = runScript(loadSpec(yawed.spec, cfg, opt), yawed.script);
+      ++spread.runs;
+      if (run.violation != sim::Violation::kNone && at_zero.violation == sim::Violation::kNone)
+        ++spread.new_violations;
+      for (size_t i = 0; i < run.objects.size(); ++i) {
+        const double mm = 1e3 * std::hypot(run.objects[i].x - at_zero.objects[i].x,
+                                           run.objects[i].y - at_zero.objects[i].y);
+        if (mm > spread.max_mm) {
+          spread.max_mm = mm;
+          spread.worst_case = pushes[c].name;
+        }
+      }
+    }
   }
   return spread;
 }
@@ -184,8 +241,14 @@ PhysicsRow measurePhysics(const PhysicsCase& c, const PhysicsBenchOptions& opt) 
   row.contacts = contactName(c.contacts);
   row.solver_iterations = cfg.solver_iterations;
 
-  const auto clutter = opt.scene_file.empty() ? loadSpec(clutterSpec(), cfg, opt)
-                                              : loadXml(readText(opt.scene_file), opt.scene_file, cfg, opt);
+  row.plane_cylinder = sim::planeCylinderFunction() == sim::PlaneCylinderFunction::kGrtc ? "grtc" : "mujoco";
+  const std::string clutter_xml = opt.scene_file.empty() ? sim::toMjcf(clutterSpec()) : readText(opt.scene_file);
+  const std::string clutter_label = opt.scene_file.empty() ? clutterSpec().model_name : opt.scene_file;
+  sim::ModelEdit yawed;
+  if (opt.scene_yaw_seed != 0) yawed = [seed = opt.scene_yaw_seed](mjModel* m) { randomizeCylinderYaws(m, seed); };
+  const auto clutter = Scene::loadString(
+      opt.overrides.empty() ? clutter_xml : withOverrides(clutter_xml, opt.overrides, clutter_label),
+      clutter_label, cfg, yawed);
   std::vector<Throughput> runs;
   for (int i = 0; i < std::max(1, opt.repeats); ++i) runs.push_back(measureThroughput(clutter, opt.sim_seconds));
   std::sort(runs.begin(), runs.end(), [](const Throughput& a, const Throughput& b) { return a.rtf < b.rtf; });
@@ -199,6 +262,9 @@ PhysicsRow measurePhysics(const PhysicsCase& c, const PhysicsBenchOptions& opt) 
   for (const PushCase& p : singlePushCases()) row.single_pushes.push_back(measurePush(p, cfg, ref_cfg, opt));
   row.cluster = measurePush(clusterPushCase(), cfg, ref_cfg, opt);
   row.glances = measureSpread(glanceFamily(), cfg, ref_cfg, opt);
+  std::vector<PushCase> yaw_cases = singlePushCases();
+  yaw_cases.push_back(clusterPushCase());
+  if (opt.yaw_draws > 0) row.yaw_spread = measureYawSpread(yaw_cases, cfg, opt);
   return row;
 }
 
@@ -231,7 +297,7 @@ std::string formatTable(const std::vector<PhysicsRow>& rows) {
   std::string out = fmt::format("{:>6} {:>8} {:>8} {:>4} {:>7} {:>7} {:>7} {:>8} {:>9} {:>10} {:>7}", "dt_ms",
                                 "integr.", "contacts", "iter", "RTF", "RTF_cpu", "us/step", "restarts",
                                 "single_mm", "cluster_mm", "base_mm");
-  out += fmt::format(" {:>10} {:>10}\n", "glance_med", "glance_max");
+  out += fmt::format(" {:>10} {:>10} {:>7} {:>8}\n", "glance_med", "glance_max", "yaw_mm", "yaw_viol");
   bool flagged = false;
   // A push cut short by a violation has no meaningful deviation: flag it.
   auto dev = [&flagged](double mm, bool violated) {
@@ -243,10 +309,14 @@ std::string formatTable(const std::vector<PhysicsRow>& rows) {
                        1e3 * r.timestep_s, r.integrator, r.contacts, r.solver_iterations, r.rtf,
                        r.rtf_cpu, r.us_per_step, r.restarts, dev(r.singlePushDevMm(), r.singlePushViolated()),
                        dev(r.cluster.dev_mm, r.cluster.violation != "none"), r.cluster.base_mm);
-    out += fmt::format(" {:>10} {:>10}\n", dev(r.glances.median_mm, r.glances.violated > 0),
-                       fmt::format("{:.1f}", r.glances.max_mm));
+    out += fmt::format(" {:>10} {:>10} {:>7.2f} {:>8}\n", dev(r.glances.median_mm, r.glances.violated > 0),
+                       fmt::format("{:.1f}", r.glances.max_mm), r.yaw_spread.max_mm,
+                       fmt::format("{}/{}", r.yaw_spread.new_violations, r.yaw_spread.runs));
   }
   out += "single_mm: worst of in_hand, side and the glance median; base_mm: cluster push\n";
+  out += "yaw_mm: worst final position difference of the single and cluster pushes with random\n"
+         "cylinder yaws from the same pushes at yaw 0; yaw_viol: of those runs, stopped by a\n"
+         "violation that yaw 0 does not have\n";
   if (flagged) out += "! = a push stopped at a validity violation (--json names it)\n";
   return out;
 }
@@ -276,6 +346,11 @@ nlohmann::json toJson(const PhysicsRow& r) {
           {"cluster_dev_mm", r.cluster.dev_mm},
           {"cluster", toJson(r.cluster)},
           {"base_tracking_mm", r.cluster.base_mm}};
+  j["plane_cylinder"] = r.plane_cylinder;
+  j["yaw_spread"] = {{"runs", r.yaw_spread.runs},
+                     {"max_mm", r.yaw_spread.max_mm},
+                     {"worst_case", r.yaw_spread.worst_case},
+                     {"new_violations", r.yaw_spread.new_violations}};
   j["glances"] = {{"pushes", r.glances.pushes},
                   {"violated", r.glances.violated},
                   {"median_mm", r.glances.median_mm},

@@ -13,6 +13,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include <cstdint>
 #include <map>
 #include <string>
 #include <vector>
@@ -41,6 +42,11 @@ struct PhysicsBenchOptions {
   double reference_timestep_s = 0.001;
   /// Applied to every scene this bench loads (model_overrides.h).
   ModelOverrides overrides;
+  /// Non-zero: every cylinder of the throughput scene gets a random yaw from
+  /// this seed (positions unchanged), as scenes from the world come.
+  uint64_t scene_yaw_seed = 0;
+  /// Yaw draws per push case for the yaw spread (0 skips it).
+  int yaw_draws = 8;
 };
 
 /// One scripted push against the reference timestep.
@@ -60,6 +66,15 @@ struct DeviationSpread {
   double max_mm = 0.0;
 };
 
+/// A cylinder's yaw is a symmetry: the same pushes with every cylinder at
+/// random yaws, against the same setting at yaw 0.
+struct YawSpread {
+  int runs = 0;             ///< push cases x yaw draws
+  double max_mm = 0.0;      ///< worst final planar position difference from yaw 0
+  std::string worst_case;   ///< which push gave it
+  int new_violations = 0;   ///< runs stopped by a violation that yaw 0 does not have
+};
+
 struct PhysicsRow {
   double timestep_s = 0.0;
   std::string integrator;
@@ -73,6 +88,8 @@ struct PhysicsRow {
   std::vector<PushDeviation> single_pushes;    ///< singlePushCases(), in order
   DeviationSpread glances;                     ///< glanceFamily()
   PushDeviation cluster;                       ///< clusterPushCase()
+  YawSpread yaw_spread;                        ///< single pushes and the cluster push
+  std::string plane_cylinder;                  ///< "grtc" or "mujoco" (plane_cylinder.h)
 
   /// The single-push figure: the worst of the single pushes and the median
   /// glance; and whether any of those pushes stopped at a violation.

@@ -5,6 +5,7 @@
 #include <memory>
 
 #include "commands.h"
+#include "grtc/sim/plane_cylinder.h"
 #include "physics_bench.h"
 
 namespace grtc::bench {
@@ -19,6 +20,7 @@ struct PhysicsOptions {
   std::string cone;      // empty: as the scene says
   std::string solver;    // empty: as the scene says
   std::string multiccd;  // empty: as the scene says
+  std::string plane_cylinder = "grtc";
   bool sweep = false;
   bool json = false;
 };
@@ -36,6 +38,9 @@ nlohmann::json overridesJson(const ModelOverrides& m) {
 }
 
 void runPhysics(PhysicsOptions o) {
+  // Before any scene loads: the choice is process-wide.
+  sim::usePlaneCylinderFunction(o.plane_cylinder == "mujoco" ? sim::PlaneCylinderFunction::kMujoco
+                                                             : sim::PlaneCylinderFunction::kGrtc);
   if (!o.servo.empty())
     o.bench.overrides.servo = RobotServo{o.servo[0], o.servo[1], o.servo[2], o.servo[3], o.servo[4], o.servo[5]};
   PhysicsCase base{o.physics, o.contacts == "paper" ? ContactModel::kPaper : ContactModel::kMujocoDefault};
@@ -61,14 +66,18 @@ void runPhysics(PhysicsOptions o) {
                         {"sim_seconds", o.bench.sim_seconds},
                         {"repeats", o.bench.repeats},
                         {"reference_timestep_s", o.bench.reference_timestep_s},
+                        {"scene_yaw_seed", o.bench.scene_yaw_seed},
+                        {"yaw_draws", o.bench.yaw_draws},
                         {"overrides", overridesJson(o.bench.overrides)},
                         {"rows", nlohmann::json::array()}};
     for (const PhysicsRow& r : rows) j["rows"].push_back(toJson(r));
     std::cout << j.dump(2) << "\n";
     return;
   }
-  fmt::print("scene: {}; throughput: median of {} x {} s simulated; deviations vs {} ms\n", scene,
-             o.bench.repeats, o.bench.sim_seconds, 1e3 * o.bench.reference_timestep_s);
+  fmt::print("scene: {}{}; throughput: median of {} x {} s simulated; deviations vs {} ms; "
+             "plane-cylinder contacts: {}\n",
+             scene, o.bench.scene_yaw_seed ? fmt::format(" (cylinder yaws from seed {})", o.bench.scene_yaw_seed) : "",
+             o.bench.repeats, o.bench.sim_seconds, 1e3 * o.bench.reference_timestep_s, o.plane_cylinder);
   fmt::print("{}", formatTable(rows));
 }
 
@@ -120,6 +129,17 @@ void addPhysicsCommand(CLI::App& app) {
       ->check(CLI::IsMember({"Newton", "CG", "PGS"}));
   cmd->add_option("--multiccd", opts->multiccd, "multi-point convex collisions (default: as the scene says)")
       ->check(CLI::IsMember({"on", "off"}));
+  cmd->add_option("--yaw-seed", opts->bench.scene_yaw_seed,
+                  "give every cylinder of the throughput scene a random yaw from this seed (0: as the file)")
+      ->capture_default_str();
+  cmd->add_option("--yaw-draws", opts->bench.yaw_draws,
+                  "random-yaw repeats of each push for the yaw spread (0: skip)")
+      ->capture_default_str()
+      ->check(CLI::Range(0, 100));
+  cmd->add_option("--plane-cylinder", opts->plane_cylinder,
+                  "plane-cylinder contact function: grtc (ours, yaw-invariant) or mujoco (2.2.2's own)")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"grtc", "mujoco"}));
   cmd->add_flag("--sweep", opts->sweep,
                 "timesteps 2, 4, 5, 8, 10 ms x euler/implicit x paper/default contacts");
   cmd->add_flag("--json", opts->json, "one JSON object on stdout instead of the table");

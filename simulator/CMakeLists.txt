@@ -3,6 +3,7 @@ add_library(grtc_sim
   src/scene_spec.cc
   src/scene.cc
   src/mujoco_guard.cc
+  src/plane_cylinder.cc
   src/grasp.cc
   src/world.cc)
 target_include_directories(grtc_sim PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)

@@ -15,7 +15,8 @@ target_link_libraries(grtc_test_support PUBLIC grtc_sim)
 grtc_warnings(grtc_test_support)
 
 grtc_test(sim_tests
-  simulator/physics_test.cc)
+  simulator/physics_test.cc
+  simulator/yaw_invariance_test.cc)
 grtc_test(validity_tests simulator/validity_test.cc)
 
 grtc_test(planner_tests

@@ -10,6 +10,7 @@
 
 #include "grtc/common/errors.h"
 #include "grtc/sim/mujoco_guard.h"
+#include "grtc/sim/plane_cylinder.h"
 
 namespace grtc::sim {
 namespace {
@@ -67,6 +68,7 @@ Scene::~Scene() {
 std::shared_ptr<const Scene> Scene::loadFile(const std::string& path, const PhysicsConfig& physics) {
   checkReadable(path);  // a clearer message than the parser's
   installMujocoHandlers();
+  installPlaneCylinderContacts();  // yaw-invariant resting contacts (plane_cylinder.h)
   std::shared_ptr<Scene> scene(new Scene());
   scene->label_ = path;
   scene->physics_ = physics;
@@ -81,6 +83,7 @@ std::shared_ptr<const Scene> Scene::loadFile(const std::string& path, const Phys
 std::shared_ptr<const Scene> Scene::loadString(const std::string& xml, const std::string& label,
                                                const PhysicsConfig& physics, const ModelEdit& edit) {
   installMujocoHandlers();
+  installPlaneCylinderContacts();  // yaw-invariant resting contacts (plane_cylinder.h)
   std::shared_ptr<Scene> scene(new Scene());
   scene->label_ = label;
   scene->physics_ = physics;
