@@ -111,6 +111,17 @@ void drawAxes(Canvas& c, const Panel& p, double step, const std::string& title, 
   const double group_w = (x1 - x0) / std::max<size_t>(1, rep.scenes.size());
   for (size_t s = 0; s < rep.scenes.size(); ++s)
     c.text(x0 + (s + 0.5) * group_w, p.top + p.height + 14, shortSceneLabel(rep.scenes[s]), 11, 0.5, 0.5, kInk);
+  // Several scene sets: each set's name under its scenes, a rule between sets.
+  if (rep.scene_sets.size() < 2) return;
+  size_t first = 0;
+  for (size_t s = 1; s <= rep.scenes.size(); ++s) {
+    if (s < rep.scenes.size() && rep.scene_set_of[s] == rep.scene_set_of[first]) continue;
+    const std::string& name = rep.scene_sets[rep.scene_set_of[first]];
+    c.text(x0 + 0.5 * (first + s) * group_w, p.top + p.height + 29, name.empty() ? "(no set)" : name, 11, 0.5, 0.5,
+           kMuted, true);
+    if (s < rep.scenes.size()) c.line(x0 + s * group_w, p.top, x0 + s * group_w, p.top + p.height + 34, kMuted, 1.0);
+    first = s;
+  }
 }
 
 // The x extent of approach a's bar in scene s's group.
@@ -239,9 +250,11 @@ void check(cairo_status_t status, const std::string& path) {
 }  // namespace
 
 std::string shortSceneLabel(const std::string& scene) {
+  // The set is drawn under the labels, so "bench_real/scene_04" is "S4" too.
+  const std::string stem = scene.substr(scene.rfind('/') + 1);
   static const std::regex numbered("scene_0*([0-9]+)");
   std::smatch m;
-  return std::regex_match(scene, m, numbered) ? fmt::format("S{}", m[1].str()) : scene;
+  return std::regex_match(stem, m, numbered) ? fmt::format("S{}", m[1].str()) : stem;
 }
 
 void writeFigure(const Report& report, const std::string& svg_path, const std::string& png_path) {

@@ -14,7 +14,8 @@ namespace grtc::bench {
 /// Writes the figure to both files; throws InputError if one cannot be written.
 void writeFigure(const Report& report, const std::string& svg_path, const std::string& png_path);
 
-/// "S4" for "scene_04" (the paper's names), the stem itself otherwise.
+/// "S4" for "scene_04" or "SET/scene_04" (the paper's names; the figure writes
+/// the set under its scenes), the name after the set otherwise.
 std::string shortSceneLabel(const std::string& scene);
 
 }  // namespace grtc::bench

@@ -95,6 +95,10 @@ std::string joinSeconds(const std::vector<double>& v) {
   return out;
 }
 
+// A set's name in the report; records from before scene sets (and hand-made
+// ones) may have none.
+std::string setLabel(const std::string& set) { return set.empty() ? "(no set)" : set; }
+
 std::string plural(size_t n, const char* one, const char* many) {
   return fmt::format("{} {}", n, n == 1 ? one : many);
 }
@@ -157,7 +161,7 @@ Report buildReport(const ResultsFileContents& contents, const std::string& resul
   for (const nlohmann::json* r : records) {
     const std::string l = label(*r);
     if (std::find(rep.approaches.begin(), rep.approaches.end(), l) == rep.approaches.end()) rep.approaches.push_back(l);
-    scenes.insert(r->at("scene").get<std::string>());
+    scenes.insert(sceneIdOf(*r));
     if (r->contains("host") && r->at("host").is_string()) hosts.insert(r->at("host").get<std::string>());
     time_limits.insert(r->at("time_limit_s").get<double>());
     push_limits.insert(r->at("push_time_limit_s").get<double>());
@@ -173,6 +177,14 @@ Report buildReport(const ResultsFileContents& contents, const std::string& resul
     return approachRank(a.substr(0, a.find(' '))) < approachRank(b.substr(0, b.find(' ')));
   });
   rep.scenes.assign(scenes.begin(), scenes.end());
+  std::map<std::string, std::string> set_of_scene;
+  for (const nlohmann::json* r : records) set_of_scene[sceneIdOf(*r)] = sceneSetOf(*r);
+  std::set<std::string> sets;
+  for (const auto& [scene, set] : set_of_scene) sets.insert(set);
+  rep.scene_sets.assign(sets.begin(), sets.end());
+  for (const std::string& scene : rep.scenes)
+    rep.scene_set_of.push_back(static_cast<int>(
+        std::lower_bound(rep.scene_sets.begin(), rep.scene_sets.end(), set_of_scene[scene]) - rep.scene_sets.begin()));
   rep.hosts.assign(hosts.begin(), hosts.end());
   rep.time_limits_s.assign(time_limits.begin(), time_limits.end());
   rep.push_time_limits_s.assign(push_limits.begin(), push_limits.end());
@@ -184,13 +196,20 @@ Report buildReport(const ResultsFileContents& contents, const std::string& resul
     return std::lower_bound(rep.scenes.begin(), rep.scenes.end(), s) - rep.scenes.begin();
   };
   std::vector<Samples> overall(rep.approaches.size());
+  std::vector<std::vector<Samples>> per_set(rep.scene_sets.size(), std::vector<Samples>(rep.approaches.size()));
   std::vector<std::vector<Samples>> per_scene(rep.scenes.size(), std::vector<Samples>(rep.approaches.size()));
   for (const nlohmann::json* r : records) {
     const auto a = approachIndex(label(*r));
+    const auto s = sceneIndex(sceneIdOf(*r));
     add(overall[a], *r);
-    add(per_scene[sceneIndex(r->at("scene").get<std::string>())][a], *r);
+    add(per_set[rep.scene_set_of[s]][a], *r);
+    add(per_scene[s][a], *r);
   }
   for (const Samples& s : overall) rep.overall.push_back(statsOf(s));
+  for (const auto& row : per_set) {
+    rep.per_set.emplace_back();
+    for (const Samples& s : row) rep.per_set.back().push_back(statsOf(s));
+  }
   for (const auto& row : per_scene) {
     rep.per_scene.emplace_back();
     for (const Samples& s : row) rep.per_scene.back().push_back(statsOf(s));
@@ -202,6 +221,11 @@ std::string reportMarkdown(const Report& rep, const std::string& figure_png) {
   std::string md = "# GRTC experiment report\n\n";
   md += fmt::format("From `{}`: {} runs of {} on {}", rep.results_path, rep.records,
                     plural(rep.approaches.size(), "approach", "approaches"), plural(rep.scenes.size(), "scene", "scenes"));
+  if (rep.scene_sets.size() > 1) {
+    std::string sets;
+    for (const std::string& s : rep.scene_sets) sets += (sets.empty() ? "" : ", ") + setLabel(s);
+    md += fmt::format(" in {} ({})", plural(rep.scene_sets.size(), "scene set", "scene sets"), sets);
+  }
   if (rep.first_utime > 0) {
     const std::string first = utcDate(rep.first_utime), last = utcDate(rep.last_utime);
     md += first == last ? ", " + first : fmt::format(", {} to {}", first, last);
@@ -231,6 +255,28 @@ std::string reportMarkdown(const Report& rep, const std::string& figure_png) {
         "session: guidance, action planning and the reach. Proposed and successful actions, guidance time: "
         "mean and sample sd (n - 1) over all runs of the approach, successful or not (the paper's Table I); "
         "`-`: the approach proposes no actions.\n\n";
+
+  if (rep.scene_sets.size() > 1) {
+    md += "## Per scene set\n\nEach set's runs alone, side by side: success rate (successes) and mean planning time "
+          "± 95 % CI half-width in seconds, over all runs (failures at the limit) and over the successful runs.\n\n"
+          "| approach |";
+    for (const std::string& set : rep.scene_sets)
+      md += fmt::format(" {0}: success | {0}: time, all runs (s) | {0}: time, successful (s) |", setLabel(set));
+    md += "\n|---|";
+    for (size_t i = 0; i < rep.scene_sets.size(); ++i) md += "---:|---:|---:|";
+    md += "\n";
+    for (size_t a = 0; a < rep.approaches.size(); ++a) {
+      md += fmt::format("| {} |", rep.approaches[a]);
+      for (size_t set = 0; set < rep.scene_sets.size(); ++set) {
+        const GroupStats& g = rep.per_set[set][a];
+        md += g.runs == 0 ? " - | - | - |"
+                          : fmt::format(" {:.0f} % ({}/{}) | {} | {} |", g.successPercent(), g.successes, g.runs,
+                                        meanCi(g.time_all), meanCi(g.time_successful));
+      }
+      md += "\n";
+    }
+    md += "\n";
+  }
 
   md += "## Per scene\n\nEach cell: successes / runs · mean planning time over all runs (failures at the limit) "
         "± 95 % CI half-width, in seconds.\n\n| scene |";

@@ -48,8 +48,11 @@ struct Report {
   int malformed_lines = 0;  ///< skipped: not a record (a truncated last line included)
   int duplicates = 0;       ///< skipped: a second record of a run already read
   std::vector<std::string> approaches;  ///< labels, in the order first seen
-  std::vector<std::string> scenes;      ///< sorted
+  std::vector<std::string> scenes;      ///< scene ids ("bench_real/scene_01", sceneIdOf), sorted
+  std::vector<std::string> scene_sets;  ///< distinct sets of `scenes`, sorted ("" for records without one)
+  std::vector<int> scene_set_of;        ///< [scene]: index into scene_sets
   std::vector<GroupStats> overall;      ///< [approach]
+  std::vector<std::vector<GroupStats>> per_set;    ///< [scene set][approach]; runs == 0 if none
   std::vector<std::vector<GroupStats>> per_scene;  ///< [scene][approach]; runs == 0 if none
   std::vector<std::string> hosts;
   std::vector<double> time_limits_s, push_time_limits_s;  ///< distinct, sorted

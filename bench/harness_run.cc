@@ -8,6 +8,7 @@
 #include <ctime>
 #include <filesystem>
 #include <fstream>
+#include <algorithm>
 #include <map>
 #include <thread>
 
@@ -36,11 +37,23 @@ long long utimeNow() {
 std::string sceneName(const std::string& scene_file) { return fs::path(scene_file).stem().string(); }
 
 std::string specKey(const RunSpec& s) {
-  return runKey(sceneName(s.scene_file), s.approach, s.run_index, s.time_limit_s, s.push_time_limit_s);
+  return runKey(sceneIdOfFile(s.scene_file), s.approach, s.run_index, s.time_limit_s, s.push_time_limit_s);
 }
 
 std::string describeRun(const RunSpec& s) {
-  return fmt::format("{} {} run {}", sceneName(s.scene_file), s.approach, s.run_index);
+  return fmt::format("{} {} run {}", sceneIdOfFile(s.scene_file), s.approach, s.run_index);
+}
+
+std::vector<std::string> allFiles(const std::vector<SceneSet>& sets) {
+  std::vector<std::string> files;
+  for (const SceneSet& set : sets) files.insert(files.end(), set.files.begin(), set.files.end());
+  return files;
+}
+
+std::string joined(const std::vector<std::string>& v, const char* sep) {
+  std::string out;
+  for (const std::string& x : v) out += (out.empty() ? "" : sep) + x;
+  return out;
 }
 
 template <class T>
@@ -95,7 +108,11 @@ std::string indentedTail(const std::string& text, int max_lines) {
 
 // run.json keeps every invocation (the first one and each resume), so the
 // record shows which commands produced the results.
-void appendInvocation(const HarnessOptions& o, const std::vector<std::string>& scenes, int already, int to_run) {
+void appendInvocation(const HarnessOptions& o, const std::vector<SceneSet>& sets, int already, int to_run) {
+  const std::vector<std::string> scenes = allFiles(sets);
+  nlohmann::ordered_json set_list = nlohmann::ordered_json::array();
+  for (const SceneSet& set : sets)
+    set_list.push_back({{"name", set.name}, {"dir", set.dir}, {"scenes", set.files.size()}});
   const fs::path path = fs::path(o.out_dir) / "run.json";
   nlohmann::ordered_json doc = {{"harness_version", kHarnessVersion}, {"invocations", nlohmann::json::array()}};
   if (std::ifstream in(path); in) {
@@ -113,9 +130,10 @@ void appendInvocation(const HarnessOptions& o, const std::vector<std::string>& s
       {"start_utime", utimeNow()},
       {"host", hostName()},
       {"flags",
-       {{"scenes_dir", o.scenes_dir}, {"approaches", o.approaches}, {"runs", o.runs},
+       {{"scenes_dir", joined(o.scene_dirs, ",")}, {"approaches", o.approaches}, {"runs", o.runs},
         {"time_limit_s", o.time_limit_s}, {"push_time_limit_s", o.push_time_limit_s}, {"jobs", o.jobs},
         {"seed", o.seed}, {"profile", o.profile.empty() ? nlohmann::ordered_json(nullptr) : nlohmann::ordered_json(o.profile)}}},
+      {"scene_sets", set_list},
       {"scenes", scenes},
       {"already_recorded", already},
       {"to_run", to_run}};
@@ -132,8 +150,8 @@ void appendInvocation(const HarnessOptions& o, const std::vector<std::string>& s
 }  // namespace
 
 Profile findProfile(const std::string& name) {
-  if (name == "quick") return {3, 60.0, 10.0};
-  if (name == "paper") return {10, 300.0, 10.0};
+  if (name == "quick") return {3, 60.0, 10.0, kDefaultSceneSets};
+  if (name == "paper") return {10, 300.0, 10.0, kDefaultSceneSets};
   throw InputError(fmt::format("--profile: unknown profile '{}' (quick, paper)", name));
 }
 
@@ -149,6 +167,38 @@ std::vector<std::string> listScenes(const std::string& dir) {
   return scenes;
 }
 
+std::vector<std::string> parseSceneDirList(const std::string& list) {
+  std::vector<std::string> dirs;
+  size_t begin = 0;
+  while (true) {
+    const size_t comma = list.find(',', begin);
+    const std::string dir = list.substr(begin, comma == std::string::npos ? std::string::npos : comma - begin);
+    if (dir.empty()) throw InputError(fmt::format("--scenes: empty directory name in '{}'", list));
+    if (std::find(dirs.begin(), dirs.end(), dir) != dirs.end())
+      throw InputError(fmt::format("--scenes: '{}' is given twice", dir));
+    dirs.push_back(dir);
+    if (comma == std::string::npos) break;
+    begin = comma + 1;
+  }
+  return dirs;
+}
+
+std::vector<SceneSet> listSceneSets(const std::vector<std::string>& dirs) {
+  if (dirs.empty()) throw InputError("--scenes: no scene directory given");
+  std::vector<SceneSet> sets;
+  for (const std::string& dir : dirs) {
+    SceneSet set{"", dir, listScenes(dir)};
+    // As the records name it: from the absolute path (a run's scene_file).
+    set.name = sceneSetOfFile(fs::absolute(set.files.front()).lexically_normal().string());
+    for (const SceneSet& other : sets)
+      if (other.name == set.name)
+        throw InputError(fmt::format("--scenes: '{}' and '{}' are both scene set '{}' (a set is named by its "
+                                     "directory; scene ids must be unique)", other.dir, dir, set.name));
+    sets.push_back(std::move(set));
+  }
+  return sets;
+}
+
 void validate(const HarnessOptions& o) {
   if (o.runs < 1) throw InputError(fmt::format("--runs: must be at least 1, got {}", o.runs));
   positiveSeconds(o.time_limit_s, "--time-limit");
@@ -156,9 +206,21 @@ void validate(const HarnessOptions& o) {
   if (o.jobs < 1) throw InputError(fmt::format("--jobs: must be at least 1, got {}", o.jobs));
   if (o.out_dir.empty()) throw InputError("--out: a results directory is required");
   if (o.approaches.empty()) throw InputError("--approaches: no approach given");
-  const std::vector<std::string> scenes = listScenes(o.scenes_dir);
+  const std::vector<SceneSet> sets = listSceneSets(o.scene_dirs);
+  const std::vector<std::string> scenes = allFiles(sets);
+  std::map<std::string, std::string> by_stem;  // stem -> its first scene set
+  std::string clash;
+  for (const SceneSet& set : sets)
+    for (const std::string& f : set.files)
+      if (auto [it, fresh] = by_stem.emplace(sceneName(f), set.name); !fresh && clash.empty())
+        clash = fmt::format("'{}' is in sets '{}' and '{}'", sceneName(f), it->second, set.name);
   for (const std::string& name : o.approaches) {
     const ApproachInfo& a = findApproach(name);
+    // An approach with an argument (grtc-scripted:DIR) keys its files by the
+    // scene file's name alone, which two sets may share.
+    if (a.takesArgument() && !clash.empty())
+      throw InputError(fmt::format("approach {}: finds its files by scene name, and scene {}: run the sets "
+                                   "separately", name, clash));
     if (a.check) a.check(name, scenes);
   }
   for (const std::string& s : scenes) sim::Scene::loadFile(s);  // a bad scene fails now, not in every child
@@ -168,6 +230,7 @@ nlohmann::ordered_json makeRecord(const RunSpec& spec, const RunOutcome& out, do
   nlohmann::ordered_json r = {
       {"harness_version", kHarnessVersion},
       {"scene", sceneName(spec.scene_file)},
+      {"scene_set", sceneSetOfFile(spec.scene_file)},
       {"scene_file", spec.scene_file},
       {"approach", spec.approach},
       {"run", spec.run_index},
@@ -242,7 +305,8 @@ double childDeadline(const RunSpec& spec) { return 2.0 * spec.time_limit_s + 120
 
 HarnessSummary runHarness(const HarnessOptions& o) {
   validate(o);
-  const std::vector<std::string> scenes = listScenes(o.scenes_dir);
+  const std::vector<SceneSet> sets = listSceneSets(o.scene_dirs);
+  const std::vector<std::string> scenes = allFiles(sets);
   std::error_code ec;
   fs::create_directories(o.out_dir, ec);
   if (ec) throw InputError(fmt::format("--out: cannot create '{}': {}", o.out_dir, ec.message()));
@@ -284,11 +348,13 @@ HarnessSummary runHarness(const HarnessOptions& o) {
   if (cores > 0 && static_cast<unsigned>(o.jobs) > cores)
     progress.message(fmt::format("warning: --jobs {} > {} cores: runs will compete for CPU within their wall-clock "
                                  "budgets", o.jobs, cores));
-  appendInvocation(o, scenes, summary.already_recorded, static_cast<int>(todo.size()));
-  progress.message(fmt::format("grtc-bench run: {} runs ({} scene(s) x {} approach(es) x {} run(s)), {} already recorded, "
-                               "{} to run, {} at a time; results in {}",
-                               summary.total, scenes.size(), o.approaches.size(), o.runs, summary.already_recorded,
-                               todo.size(), o.jobs, o.out_dir));
+  appendInvocation(o, sets, summary.already_recorded, static_cast<int>(todo.size()));
+  std::vector<std::string> set_names;
+  for (const SceneSet& set : sets) set_names.push_back(fmt::format("{} ({})", set.name, set.files.size()));
+  progress.message(fmt::format("grtc-bench run: {} runs ({} scene(s) in {} x {} approach(es) x {} run(s)), {} already "
+                               "recorded, {} to run, {} at a time; results in {}",
+                               summary.total, scenes.size(), joined(set_names, ", "), o.approaches.size(), o.runs,
+                               summary.already_recorded, todo.size(), o.jobs, o.out_dir));
 
   progress = HarnessProgress(o.progress, static_cast<int>(todo.size()), o.jobs);
   WorkerPool pool;

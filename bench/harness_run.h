@@ -1,4 +1,5 @@
-// The experiment harness: every (scene, approach, run) of an experiment,
+// The experiment harness: every (scene, approach, run) of an experiment, on
+// one or more scene sets (directories; scene ids "SET/STEM"),
 // each in its own child process, recorded one JSON line at a time in
 // RESULTS_DIR/results.jsonl (docs/experiments.md).
 //
@@ -19,18 +20,41 @@
 
 namespace grtc::bench {
 
+/// The scene sets an experiment runs unless told otherwise, relative to the
+/// source tree: the bundled benchmark and its realistic twin, side by side.
+inline const std::vector<std::string> kDefaultSceneSets = {"scenes/bench", "scenes/bench_real"};
+
 /// Named sets of defaults for the experiment's size.
 struct Profile {
   int runs = 3;
   double time_limit_s = 60;
   double push_time_limit_s = 10;
+  std::vector<std::string> scene_sets = kDefaultSceneSets;  ///< relative to the source tree
 };
 /// "quick" (3 runs, 60 s, push 10 s) or "paper" (10 runs, 300 s, push 10 s,
-/// the paper's T_overall and T_pushing); InputError otherwise.
+/// the paper's T_overall and T_pushing), both on kDefaultSceneSets;
+/// InputError otherwise.
 Profile findProfile(const std::string& name);
 
+/// One directory of scenes. Its name (the directory's own name) prefixes its
+/// scenes' ids in the results: "bench_real/scene_01".
+struct SceneSet {
+  std::string name;
+  std::string dir;
+  std::vector<std::string> files;  ///< every *.xml in dir, sorted
+};
+
+/// Splits the --scenes value "DIR[,DIR...]"; InputError for an empty entry
+/// or a directory given twice.
+std::vector<std::string> parseSceneDirList(const std::string& list);
+
+/// The sets of `dirs`, in the given order; InputError (naming --scenes) if a
+/// directory is missing or has no scene, or two have the same name.
+std::vector<SceneSet> listSceneSets(const std::vector<std::string>& dirs);
+
 struct HarnessOptions {
-  std::string scenes_dir;                ///< every *.xml in it, sorted by name
+  /// Scene sets: every *.xml of each directory, sorted by name, sets in this order.
+  std::vector<std::string> scene_dirs;
   std::vector<std::string> approaches;   ///< registered names (approaches.h)
   int runs = 3;
   double time_limit_s = 60;              ///< T_overall, wall-clock seconds

@@ -7,6 +7,7 @@
 
 #include <cerrno>
 #include <cstring>
+#include <filesystem>
 #include <fstream>
 #include <sstream>
 #include <stdexcept>
@@ -37,16 +38,38 @@ bool parseRecordLine(const std::string& line, nlohmann::json& out) {
 
 }  // namespace
 
-std::string runKey(const std::string& scene, const std::string& approach, int run, double time_limit_s,
+std::string sceneSetOfFile(const std::string& scene_file) {
+  return std::filesystem::path(scene_file).lexically_normal().parent_path().filename().string();
+}
+
+std::string sceneIdOfFile(const std::string& scene_file) {
+  const std::string set = sceneSetOfFile(scene_file);
+  const std::string stem = std::filesystem::path(scene_file).stem().string();
+  return set.empty() ? stem : set + "/" + stem;
+}
+
+std::string sceneSetOf(const nlohmann::json& r) {
+  if (r.contains("scene_set") && r.at("scene_set").is_string()) return r.at("scene_set").get<std::string>();
+  if (r.contains("scene_file") && r.at("scene_file").is_string())
+    return sceneSetOfFile(r.at("scene_file").get<std::string>());
+  return "";
+}
+
+std::string sceneIdOf(const nlohmann::json& r) {
+  const std::string set = sceneSetOf(r), scene = r.at("scene").get<std::string>();
+  return set.empty() ? scene : set + "/" + scene;
+}
+
+std::string runKey(const std::string& scene_id, const std::string& approach, int run, double time_limit_s,
                    double push_time_limit_s) {
   // {} prints the shortest text that reads back as the same double, and JSON
   // round-trips doubles exactly, so keys from records and from flags agree.
-  return fmt::format("{} | {} | run {} | limit {} s | push {} s", scene, approach, run, time_limit_s,
+  return fmt::format("{} | {} | run {} | limit {} s | push {} s", scene_id, approach, run, time_limit_s,
                      push_time_limit_s);
 }
 
 std::string runKey(const nlohmann::json& r) {
-  return runKey(r.at("scene").get<std::string>(), r.at("approach").get<std::string>(), r.at("run").get<int>(),
+  return runKey(sceneIdOf(r), r.at("approach").get<std::string>(), r.at("run").get<int>(),
                 r.at("time_limit_s").get<double>(), r.at("push_time_limit_s").get<double>());
 }
 

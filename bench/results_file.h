@@ -4,8 +4,8 @@
 // Lines are only ever appended, each with a single write() followed by
 // fsync(), so a crash or Ctrl-C can at worst leave a truncated last line;
 // readers ignore it and the appender cuts it off before writing. Two runs
-// are the same run when their keys (scene, approach, run index, time limits)
-// are equal: that is what resuming skips.
+// are the same run when their keys (scene set and scene, approach, run index,
+// time limits) are equal: that is what resuming skips.
 #pragma once
 
 #include <set>
@@ -19,8 +19,22 @@ namespace grtc::bench {
 /// Bumped when a field changes meaning; a new field alone does not bump it.
 inline constexpr int kHarnessVersion = 1;
 
-/// The identity of a run, as a printable string.
-std::string runKey(const std::string& scene, const std::string& approach, int run, double time_limit_s,
+/// The scene set of a scene file: the name of the directory holding it
+/// ("bench" for scenes/bench/scene_01.xml).
+std::string sceneSetOfFile(const std::string& scene_file);
+/// A scene's id in an experiment: "SET/STEM" ("bench_real/scene_01"), unique
+/// when several scene sets run together.
+std::string sceneIdOfFile(const std::string& scene_file);
+
+/// The scene set of a record: its `scene_set` field; for records written
+/// before that field existed, the directory of its `scene_file`; "" when it
+/// has neither (hand-written records).
+std::string sceneSetOf(const nlohmann::json& record);
+/// The scene id of a record: "SET/SCENE", or `scene` alone when the set is "".
+std::string sceneIdOf(const nlohmann::json& record);
+
+/// The identity of a run, as a printable string; `scene_id` as sceneIdOf gives it.
+std::string runKey(const std::string& scene_id, const std::string& approach, int run, double time_limit_s,
                    double push_time_limit_s);
 /// Same, from a record (which must satisfy isRecord).
 std::string runKey(const nlohmann::json& record);

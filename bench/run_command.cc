@@ -17,9 +17,15 @@ void addRun(CLI::App& app) {
   struct Options {
     HarnessOptions harness;
     std::string approaches;
+    std::string scenes;
   };
   auto opt = std::make_shared<Options>();
-  opt->harness.scenes_dir = std::string(GRTC_SOURCE_DIR) + "/scenes/bench";
+  // The default scene sets, as absolute directories of the source tree.
+  auto sourceDirs = [](const std::vector<std::string>& relative) {
+    std::vector<std::string> dirs;
+    for (const std::string& r : relative) dirs.push_back(std::string(GRTC_SOURCE_DIR) + "/" + r);
+    return dirs;
+  };
   CLI::App* cmd = app.add_subcommand(
       "run", "the experiment harness: every scene x approach x run, resumable (docs/experiments.md)");
   cmd->footer(
@@ -27,8 +33,10 @@ void addRun(CLI::App& app) {
       "already recorded. Defaults are the quick profile's.\n"
       "Exit codes: 0 every run recorded (planning failures are results), 2 bad input, 3 some runs could not be "
       "recorded (a child crashed, hung or printed garbage; re-run to retry them).");
-  cmd->add_option("--scenes", opt->harness.scenes_dir, "directory of scenes: every *.xml in it")
-      ->capture_default_str();
+  cmd->add_option("--scenes", opt->scenes,
+                  fmt::format("scene sets: comma-separated directories, every *.xml in each; scene ids are "
+                              "SET/STEM (default: {} of the source tree)",
+                              fmt::join(kDefaultSceneSets, ",")));
   cmd->add_option("--approaches", opt->approaches,
                   fmt::format("comma-separated, from: {} (default: {})", fmt::join(approachNames(), ", "),
                               fmt::join(defaultApproaches(), ",")));
@@ -43,15 +51,19 @@ void addRun(CLI::App& app) {
   cmd->add_option("--out", opt->harness.out_dir, "results directory (created if needed)")->required();
   cmd->add_option("--seed", opt->harness.seed, "base seed: run r uses seed + r")->capture_default_str();
   cmd->add_option("--profile", opt->harness.profile,
-                  "quick: 3 runs, 60 s, push 10 s; paper: 10 runs, 300 s, push 10 s (explicit flags override)");
-  cmd->callback([opt, cmd] {
+                  "quick: 3 runs, 60 s, push 10 s; paper: 10 runs, 300 s, push 10 s; both on every default scene set "
+                  "(explicit flags override)");
+  cmd->callback([opt, cmd, sourceDirs] {
     HarnessOptions& h = opt->harness;
+    h.scene_dirs = sourceDirs(kDefaultSceneSets);
     if (!h.profile.empty()) {
       const Profile p = findProfile(h.profile);
       if (cmd->count("--runs") == 0) h.runs = p.runs;
       if (cmd->count("--time-limit") == 0) h.time_limit_s = p.time_limit_s;
       if (cmd->count("--push-time-limit") == 0) h.push_time_limit_s = p.push_time_limit_s;
+      h.scene_dirs = sourceDirs(p.scene_sets);
     }
+    if (cmd->count("--scenes") > 0) h.scene_dirs = parseSceneDirList(opt->scenes);
     h.approaches = opt->approaches.empty() ? defaultApproaches() : parseApproachList(opt->approaches);
     h.command_line = processCommandLine();
     const HarnessSummary summary = runHarness(h);

@@ -20,7 +20,10 @@ namespace {
 struct GenerateOptions {
   uint64_t seed = 0;
   bool has_seed = false;
-  int num_objects = 10;
+  // The command line's defaults: the realistic scenes (scene_generator.h).
+  grtc::sim::GeneratorOptions generator = grtc::sim::GeneratorOptions::realistic();
+  std::string yaw = "random";
+  std::string robot_start = "original";
   bool easy = false;
   std::string out;
 };
@@ -35,8 +38,10 @@ struct RenderCommand {
 
 void runGenerate(const GenerateOptions& o) {
   if (o.easy == o.has_seed) throw grtc::InputError("generate: give exactly one of --seed N or --easy");
-  const grtc::sim::SceneSpec spec =
-      o.easy ? grtc::sim::easyScene() : grtc::sim::generateScene(o.seed, o.num_objects);
+  grtc::sim::GeneratorOptions g = o.generator;
+  g.yaw = o.yaw == "zero" ? grtc::sim::YawMode::kZero : grtc::sim::YawMode::kRandom;
+  g.robot_start = o.robot_start == "outside" ? grtc::sim::RobotStart::kOutside : grtc::sim::RobotStart::kOriginal;
+  const grtc::sim::SceneSpec spec = o.easy ? grtc::sim::easyScene() : grtc::sim::generateScene(o.seed, g);
   {
     std::ofstream out(o.out, std::ios::binary | std::ios::trunc);
     out << grtc::sim::toMjcf(spec);
@@ -87,10 +92,34 @@ int main(int argc, char** argv) {
   CLI::Option* seed_opt =
       generate->add_option("--seed", gen.seed, "Random seed; the same seed gives the same scene everywhere")
           ->check(notNegative);
-  generate->add_option("--objects", gen.num_objects, "Number of objects (obj_0 is the goal)")
+  using grtc::sim::GeneratorOptions;
+  generate->add_option("--objects", gen.generator.num_objects, "Number of objects (obj_0 is the goal)")
       ->check(CLI::Range(grtc::sim::GeneratorRules::kMinObjects, grtc::sim::GeneratorRules::kMaxObjects))
       ->capture_default_str();
-  generate->add_flag("--easy", gen.easy, "Write the fixed easy scene instead (scenes/easy.xml)")->excludes(seed_opt);
+  generate->add_option("--yaw", gen.yaw, "Object yaw: random (uniform over the circle) or zero")
+      ->check(CLI::IsMember({"random", "zero"}))
+      ->capture_default_str();
+  generate->add_option("--min-spacing", gen.generator.min_spacing_m,
+                       "Smallest centre distance in metres (0.060: neighbours may touch)")
+      ->check(CLI::Range(GeneratorOptions::kMinSpacingLowerM, GeneratorOptions::kMinSpacingUpperM))
+      ->capture_default_str();
+  generate->add_option("--goal-wall-margin", gen.generator.goal_wall_margin_m,
+                       "Smallest gap in metres between the goal and the back wall")
+      ->check(CLI::Range(0.0, GeneratorOptions::kMarginUpperM))
+      ->capture_default_str();
+  generate->add_option("--goal-x-min", gen.generator.goal_x_min_m,
+                       "Smallest goal centre x in metres (the largest: 1.76 or the back wall limit)")
+      ->check(CLI::Range(grtc::sim::GeneratorRules::kOthersXMin, grtc::sim::GeneratorRules::kGoalXMax))
+      ->capture_default_str();
+  generate->add_option("--robot-start", gen.robot_start,
+                       "original: base at the origin, fingertips past the shelf opening; outside: base at "
+                       "(-0.22, 0.1315), gripper in front of the shelf")
+      ->check(CLI::IsMember({"original", "outside"}))
+      ->capture_default_str();
+  CLI::Option* easy_opt =
+      generate->add_flag("--easy", gen.easy, "Write the fixed easy scene instead (scenes/easy.xml)")->excludes(seed_opt);
+  for (const char* name : {"--objects", "--yaw", "--min-spacing", "--goal-wall-margin", "--goal-x-min", "--robot-start"})
+    generate->get_option(name)->excludes(easy_opt);
   generate->add_option("--out", gen.out, "Output MJCF file")->required();
 
   RenderCommand ren;

@@ -37,6 +37,11 @@ class UniformSource {
 // the spacing and blocking checks saw, so a reloaded scene agrees with them.
 double onGrid(double v) { return std::round(v * 1e4) / 1e4; }
 
+// Yaws on a 1e-6 rad grid: toMjcf prints them with six decimals.
+double yawOnGrid(double v) { return std::round(v * 1e6) / 1e6; }
+
+constexpr double kPi = 3.14159265358979323846;
+
 struct Range {
   double lo, hi;
 };
@@ -45,10 +50,16 @@ struct Placement {
   Range goal_x, others_x, y;
 };
 
-Placement placementFor(double radius_m) {
+// The goal's largest x: the paper's 1.76, or the back wall limit for its
+// margin, whichever is smaller.
+double goalXMax(double radius_m, double goal_wall_margin_m) {
+  return std::min(G::kGoalXMax, S::kInteriorXMax - radius_m - goal_wall_margin_m);
+}
+
+Placement placementFor(double radius_m, const GeneratorOptions& opt) {
   const double inset = radius_m + G::kWallMarginM;
   const double x_cap = S::kInteriorXMax - inset;
-  return {{G::kGoalXMin, std::min(G::kGoalXMax, x_cap)},
+  return {{opt.goal_x_min_m, goalXMax(radius_m, opt.goal_wall_margin_m)},
           {std::max(G::kOthersXMin, S::kInteriorXMin + inset), std::min(G::kOthersXMax, x_cap)},
           {S::kInteriorYMin + inset, S::kInteriorYMax - inset}};
 }
@@ -57,13 +68,58 @@ ObjectSpec objectAt(int index, double x, double y) {
   return cylinderAt(fmt::format("obj_{}", index), x, y);
 }
 
-bool clearOfAll(const std::vector<ObjectSpec>& placed, double x, double y) {
+bool clearOfAll(const std::vector<ObjectSpec>& placed, double x, double y, double min_spacing_m) {
   return std::all_of(placed.begin(), placed.end(), [&](const ObjectSpec& o) {
-    return std::hypot(o.x - x, o.y - y) >= G::kMinCentreDistM;
+    return std::hypot(o.x - x, o.y - y) >= min_spacing_m;
   });
 }
 
+const char* yawName(YawMode m) { return m == YawMode::kRandom ? "random" : "zero"; }
+const char* startName(RobotStart s) { return s == RobotStart::kOriginal ? "original" : "outside"; }
+
 }  // namespace
+
+Pose2 robotStartPose(RobotStart start) {
+  return start == RobotStart::kOriginal ? Pose2{0.0, 0.0, 0.0} : SceneSpec{}.robot_base;
+}
+
+GeneratorOptions GeneratorOptions::realistic(int num_objects) {
+  GeneratorOptions o;
+  o.num_objects = num_objects;
+  o.yaw = YawMode::kRandom;
+  o.min_spacing_m = kMinSpacingLowerM;
+  o.goal_wall_margin_m = 0.002;
+  o.robot_start = RobotStart::kOriginal;
+  return o;
+}
+
+void validateGeneratorOptions(const GeneratorOptions& o) {
+  using O = GeneratorOptions;
+  if (o.num_objects < G::kMinObjects || o.num_objects > G::kMaxObjects)
+    throw InputError(fmt::format("number of objects {} is outside [{}, {}]", o.num_objects, G::kMinObjects,
+                                 G::kMaxObjects));
+  // Written so that NaN fails too.
+  if (!(o.min_spacing_m >= O::kMinSpacingLowerM && o.min_spacing_m <= O::kMinSpacingUpperM))
+    throw InputError(fmt::format("min-spacing {} m is outside [{}, {}] m", o.min_spacing_m, O::kMinSpacingLowerM,
+                                 O::kMinSpacingUpperM));
+  if (!(o.goal_wall_margin_m >= 0.0 && o.goal_wall_margin_m <= O::kMarginUpperM))
+    throw InputError(fmt::format("goal-wall-margin {} m is outside [0, {}] m", o.goal_wall_margin_m,
+                                 O::kMarginUpperM));
+  const double x_max = goalXMax(S::kCylinderRadius, o.goal_wall_margin_m);
+  if (!(o.goal_x_min_m >= G::kOthersXMin && o.goal_x_min_m <= x_max))
+    throw InputError(fmt::format("goal-x-min {} m is outside [{}, {}] m (the largest goal x for goal-wall-margin {})",
+                                 o.goal_x_min_m, G::kOthersXMin, x_max, o.goal_wall_margin_m));
+  if (o.yaw != YawMode::kZero && o.yaw != YawMode::kRandom)
+    throw InputError(fmt::format("yaw mode {} is not zero or random", static_cast<int>(o.yaw)));
+  if (o.robot_start != RobotStart::kOutside && o.robot_start != RobotStart::kOriginal)
+    throw InputError(fmt::format("robot-start {} is not outside or original", static_cast<int>(o.robot_start)));
+}
+
+std::string describeGeneratorOptions(const GeneratorOptions& o) {
+  return fmt::format("objects {}, yaw {}, min-spacing {}, goal-wall-margin {}, goal-x-min {}, robot-start {}",
+                     o.num_objects, yawName(o.yaw), o.min_spacing_m, o.goal_wall_margin_m, o.goal_x_min_m,
+                     startName(o.robot_start));
+}
 
 ReachCorridor::ReachCorridor(double start_x, double start_y, double goal_x, double goal_y)
     : sx_(start_x),
@@ -102,17 +158,33 @@ std::vector<std::string> corridorBlockers(const SceneSpec& spec) {
 }
 
 SceneSpec generateScene(uint64_t seed, int num_objects) {
-  if (num_objects < G::kMinObjects || num_objects > G::kMaxObjects)
-    throw InputError(fmt::format("number of objects {} is outside [{}, {}]", num_objects,
-                                 G::kMinObjects, G::kMaxObjects));
+  GeneratorOptions options;
+  options.num_objects = num_objects;
+  return generateScene(seed, options);
+}
+
+SceneSpec generateScene(uint64_t seed, const GeneratorOptions& opt) {
+  validateGeneratorOptions(opt);
+  const int num_objects = opt.num_objects;
   SceneSpec spec;
   spec.model_name = fmt::format("grtc_seed_{}", seed);
   spec.goal_name = "obj_0";
+  spec.robot_base = robotStartPose(opt.robot_start);
   // No "--" here: XML forbids a double hyphen inside a comment, and toMjcf
-  // writes this as one. The command is `grtc-scene generate --seed N --objects K`.
+  // writes this as one. The command is `grtc-scene generate --seed N --objects K`
+  // plus, unless the options are the bundled benchmark's, one flag per option.
   spec.comment = fmt::format("generated by grtc-scene generate with seed {} and {} objects", seed, num_objects);
-  const Placement where = placementFor(S::kCylinderRadius);
+  GeneratorOptions bench;
+  bench.num_objects = num_objects;
+  if (!(opt == bench))
+    spec.comment += fmt::format(" with the options {} (each a grtc-scene generate flag and its value)", describeGeneratorOptions(opt));
+  const Placement where = placementFor(S::kCylinderRadius, opt);
   UniformSource rng(seed);
+  // The yaw of an object is drawn right after its place is accepted, so with
+  // yaw zero the stream (and the scene) is exactly the one without yaws.
+  auto drawYaw = [&](ObjectSpec& o) {
+    if (opt.yaw == YawMode::kRandom) o.yaw = yawOnGrid(rng.uniform(-kPi, kPi));
+  };
 
   int draws = 0, restarts = 0;
   std::string last_failure = "none";
@@ -120,6 +192,7 @@ SceneSpec generateScene(uint64_t seed, int num_objects) {
     spec.objects.clear();
     spec.objects.push_back(objectAt(0, onGrid(rng.uniform(where.goal_x.lo, where.goal_x.hi)),
                                       onGrid(rng.uniform(where.y.lo, where.y.hi))));
+    drawYaw(spec.objects.back());
     ++draws;
     bool stuck = false;
     for (int k = 1; k < num_objects && !stuck; ++k) {
@@ -128,8 +201,9 @@ SceneSpec generateScene(uint64_t seed, int num_objects) {
         ++draws;
         const double x = onGrid(rng.uniform(where.others_x.lo, where.others_x.hi));
         const double y = onGrid(rng.uniform(where.y.lo, where.y.hi));
-        if (!clearOfAll(spec.objects, x, y)) continue;
+        if (!clearOfAll(spec.objects, x, y, opt.min_spacing_m)) continue;
         spec.objects.push_back(objectAt(k, x, y));
+        drawYaw(spec.objects.back());
         placed = true;
         break;
       }
@@ -147,9 +221,9 @@ SceneSpec generateScene(uint64_t seed, int num_objects) {
     last_failure = "no object blocked the straight reach";
   }
   throw std::runtime_error(fmt::format(
-      "generateScene(seed {}, {} objects): gave up after {} position draws and {} restarts "
+      "generateScene(seed {}, {}): gave up after {} position draws and {} restarts "
       "(last failure: {})",
-      seed, num_objects, draws, restarts, last_failure));
+      seed, describeGeneratorOptions(opt), draws, restarts, last_failure));
 }
 
 SceneSpec easyScene() {

@@ -12,6 +12,7 @@
 #include <sstream>
 
 #include "approaches.h"
+#include "figure.h"
 #include "grtc/common/errors.h"
 #include "harness_report.h"
 #include "harness_run.h"
@@ -196,7 +197,95 @@ TEST(Report, OutPrefixAndEmptyFile) {
   EXPECT_THROW(writeReport((dir.path() / "missing").string(), ""), InputError);
 }
 
+// Records of two scene sets with the same scene names, written as the harness
+// writes them now (scene_set) and as it wrote them before (scene_file only).
+std::string twoSetExample() {
+  auto in = [](const std::string& line, const std::string& set, bool old_style) {
+    const std::string field = old_style ? fmt::format(R"("scene_file":"/src/scenes/{}/scene_01.xml",)", set)
+                                        : fmt::format(R"("scene_set":"{}",)", set);
+    return line.substr(0, 1) + field + line.substr(1);
+  };
+  std::string t;
+  for (const std::string& l : {
+           in(record("scene_01", "rrt", 0, true, 10), "bench", true),
+           in(record("scene_01", "rrt", 1, true, 20), "bench", false),
+           in(record("scene_02", "rrt", 0, false, 60), "bench", false),
+           in(record("scene_01", "rrt", 0, false, 60), "bench_real", false),
+           in(record("scene_01", "rrt", 1, true, 30), "bench_real", false),
+           in(record("scene_01", "grtc-heuristic", 0, true, 40, actions(4, 2, 10)), "bench", false),
+           in(record("scene_01", "grtc-heuristic", 0, true, 20, actions(2, 1, 5)), "bench_real", false),
+           in(record("scene_01", "rrt", 1, true, 99), "bench", true),  // the same run as the second line
+       })
+    t += l + "\n";
+  return t;
+}
+
+TEST(Report, GroupsBySceneSet) {
+  TempDir dir;
+  writeText(dir.path() / "results.jsonl", twoSetExample());
+  const ReportFiles files = writeReport(dir.path().string(), "");
+  const Report& rep = files.report;
+  EXPECT_EQ(rep.records, 7);
+  EXPECT_EQ(rep.duplicates, 1);  // old-style and new-style records of one run are one run
+  ASSERT_EQ(rep.scenes, (std::vector<std::string>{"bench/scene_01", "bench/scene_02", "bench_real/scene_01"}));
+  ASSERT_EQ(rep.scene_sets, (std::vector<std::string>{"bench", "bench_real"}));
+  EXPECT_EQ(rep.scene_set_of, (std::vector<int>{0, 0, 1}));
+  ASSERT_EQ(rep.approaches, (std::vector<std::string>{"rrt", "grtc-heuristic"}));
+  // rrt on bench: 10, 20, a failure at 60; on bench_real: a failure at 60, 30.
+  const GroupStats& rrt_bench = rep.per_set[0][0];
+  EXPECT_EQ(rrt_bench.runs, 3);
+  EXPECT_EQ(rrt_bench.successes, 2);
+  EXPECT_DOUBLE_EQ(rrt_bench.time_all.mean, 30.0);
+  EXPECT_DOUBLE_EQ(rrt_bench.time_successful.mean, 15.0);
+  const GroupStats& rrt_real = rep.per_set[1][0];
+  EXPECT_EQ(rrt_real.runs, 2);
+  EXPECT_EQ(rrt_real.successes, 1);
+  EXPECT_DOUBLE_EQ(rrt_real.time_all.mean, 45.0);
+  EXPECT_EQ(rep.per_set[1][1].runs, 1);
+  EXPECT_EQ(rep.overall[0].runs, 5);
+  EXPECT_NE(files.markdown.find("on 3 scenes in 2 scene sets (bench, bench_real)"), std::string::npos)
+      << files.markdown;
+  EXPECT_NE(files.markdown.find("## Per scene set"), std::string::npos) << files.markdown;
+  EXPECT_NE(files.markdown.find("| approach | bench: success | bench: time, all runs (s) | bench: time, successful "
+                                "(s) | bench_real: success |"),
+            std::string::npos)
+      << files.markdown;
+  EXPECT_NE(files.markdown.find("| rrt | 67 % (2/3) | 30.0 ± 65.7 | 15.0 ± 63.5 | 50 % (1/2) | 45.0 ± 190.6 | 30.0 "
+                                "(n = 1) |"),
+            std::string::npos)
+      << files.markdown;
+  EXPECT_NE(files.markdown.find("| bench_real/scene_01 |"), std::string::npos) << files.markdown;
+}
+
+TEST(Report, OneSetHasNoPerSetTable) {
+  TempDir dir;
+  writeText(dir.path() / "results.jsonl", handExample());  // records without a set (hand-written)
+  const ReportFiles files = writeReport(dir.path().string(), "");
+  EXPECT_EQ(files.report.scene_sets, (std::vector<std::string>{""}));
+  EXPECT_EQ(files.markdown.find("## Per scene set"), std::string::npos);
+}
+
+TEST(Figure, ShortSceneLabels) {
+  EXPECT_EQ(shortSceneLabel("scene_04"), "S4");
+  EXPECT_EQ(shortSceneLabel("bench_real/scene_10"), "S10");
+  EXPECT_EQ(shortSceneLabel("scaling/n05_s101"), "n05_s101");
+}
+
 // -------------------------------------------------------------- results file
+
+TEST(ResultsFile, SceneIdsAndKeysCarryTheSet) {
+  EXPECT_EQ(sceneSetOfFile("/src/scenes/bench_real/scene_01.xml"), "bench_real");
+  EXPECT_EQ(sceneIdOfFile("/src/scenes/bench_real/scene_01.xml"), "bench_real/scene_01");
+  const auto now = nlohmann::json::parse(R"({"scene":"scene_01","scene_set":"bench"})");
+  const auto before = nlohmann::json::parse(R"({"scene":"scene_01","scene_file":"/a/scenes/bench/scene_01.xml"})");
+  const auto hand = nlohmann::json::parse(R"({"scene":"scene_01"})");
+  EXPECT_EQ(sceneIdOf(now), "bench/scene_01");
+  EXPECT_EQ(sceneIdOf(before), "bench/scene_01");  // records from before scene sets resume as theirs
+  EXPECT_EQ(sceneIdOf(hand), "scene_01");
+  EXPECT_EQ(sceneSetOf(hand), "");
+  EXPECT_EQ(runKey(nlohmann::json::parse(record("scene_01", "rrt", 0, true, 1))),
+            runKey("scene_01", "rrt", 0, 60, 10));
+}
 
 TEST(ResultsFile, ParsesCompleteLinesOnly) {
   const std::string a = record("s", "rrt", 0, true, 1), b = record("s", "rrt", 1, true, 2);
@@ -262,6 +351,8 @@ TEST(Record, CommonFieldsAndExtras) {
   const nlohmann::ordered_json r = makeRecord(spec, out, 20.5);
   EXPECT_TRUE(isRecord(nlohmann::json::parse(r.dump())));
   EXPECT_EQ(r["scene"], "scene_04");
+  EXPECT_EQ(r["scene_set"], "x");
+  EXPECT_EQ(sceneIdOf(nlohmann::json::parse(r.dump())), "x/scene_04");
   EXPECT_EQ(r["run"], 2);
   EXPECT_EQ(r["seed"], 3);
   EXPECT_EQ(r["failure_reason"], "timeout");
@@ -280,7 +371,7 @@ HarnessOptions tinyExperiment(const TempDir& dir) {
   fs::create_directories(scenes);
   fs::copy_file(fs::path(GRTC_SOURCE_DIR) / "scenes" / "easy.xml", scenes / "easy.xml");
   HarnessOptions o;
-  o.scenes_dir = scenes.string();
+  o.scene_dirs = {scenes.string()};
   o.approaches = {"rrt", "kpiece"};
   o.runs = 2;
   o.time_limit_s = 20;
@@ -303,11 +394,71 @@ TEST(Harness, RejectsBadOptions) {
   rejects([](HarnessOptions& o) { o.time_limit_s = 0; });
   rejects([](HarnessOptions& o) { o.push_time_limit_s = -1; });
   rejects([](HarnessOptions& o) { o.jobs = 0; });
-  rejects([](HarnessOptions& o) { o.scenes_dir = "/nonexistent"; });
-  rejects([&](HarnessOptions& o) { o.scenes_dir = dir.path().string(); });  // no .xml in it
+  rejects([](HarnessOptions& o) { o.scene_dirs = {"/nonexistent"}; });
+  rejects([&](HarnessOptions& o) { o.scene_dirs = {dir.path().string()}; });  // no .xml in it
+  rejects([](HarnessOptions& o) { o.scene_dirs.clear(); });
+  rejects([](HarnessOptions& o) { o.scene_dirs.push_back("/nonexistent"); });  // every set must exist
   rejects([](HarnessOptions& o) { o.approaches = {"rrt", "nope"}; });
   EXPECT_EQ(findProfile("paper").time_limit_s, 300);
   EXPECT_THROW(findProfile("slow"), InputError);
+}
+
+TEST(Harness, SceneDirListsAndSets) {
+  EXPECT_EQ(parseSceneDirList("a"), (std::vector<std::string>{"a"}));
+  EXPECT_EQ(parseSceneDirList("scenes/bench,scenes/bench_real"),
+            (std::vector<std::string>{"scenes/bench", "scenes/bench_real"}));
+  for (const char* bad : {"", "a,", ",a", "a,,b", "a,a"}) {
+    try {
+      parseSceneDirList(bad);
+      ADD_FAILURE() << "no InputError for '" << bad << "'";
+    } catch (const InputError& e) {
+      EXPECT_EQ(std::string(e.what()).rfind("--scenes: ", 0), 0u) << e.what();
+    }
+  }
+  // The profiles run both bundled sets, which exist and load.
+  EXPECT_EQ(findProfile("quick").scene_sets, kDefaultSceneSets);
+  EXPECT_EQ(findProfile("paper").scene_sets, kDefaultSceneSets);
+  std::vector<std::string> dirs;
+  for (const std::string& r : kDefaultSceneSets) dirs.push_back(std::string(GRTC_SOURCE_DIR) + "/" + r);
+  const std::vector<SceneSet> sets = listSceneSets(dirs);
+  ASSERT_EQ(sets.size(), 2u);
+  EXPECT_EQ(sets[0].name, "bench");
+  EXPECT_EQ(sets[1].name, "bench_real");
+  EXPECT_EQ(sets[0].files.size(), 10u);
+  EXPECT_EQ(sets[1].files.size(), 10u);
+  HarnessOptions o;
+  o.scene_dirs = dirs;
+  o.approaches = {"rrt"};
+  o.out_dir = "/tmp/unused";
+  EXPECT_NO_THROW(validate(o));  // every scene of both sets loads
+}
+
+TEST(Harness, SceneSetsMustHaveDistinctNames) {
+  TempDir dir;
+  for (const char* sub : {"a/bench", "b/bench", "c"}) {
+    fs::create_directories(dir.path() / sub);
+    fs::copy_file(fs::path(GRTC_SOURCE_DIR) / "scenes" / "easy.xml", dir.path() / sub / "easy.xml");
+  }
+  try {
+    listSceneSets({(dir.path() / "a/bench").string(), (dir.path() / "b/bench").string()});
+    ADD_FAILURE() << "no InputError";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("both scene set 'bench'"), std::string::npos) << e.what();
+  }
+  // A scene name in two sets is fine for the planners, not for an approach
+  // that finds its files by scene name.
+  HarnessOptions o;
+  o.scene_dirs = {(dir.path() / "a/bench").string(), (dir.path() / "c").string()};
+  o.out_dir = (dir.path() / "results").string();
+  o.approaches = {"rrt"};
+  EXPECT_NO_THROW(validate(o));
+  o.approaches = {"grtc-scripted:" + dir.path().string()};
+  try {
+    validate(o);
+    ADD_FAILURE() << "no InputError";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("run the sets separately"), std::string::npos) << e.what();
+  }
 }
 
 std::set<std::string> keysOf(const std::string& text) {
@@ -367,6 +518,32 @@ TEST(Harness, ResumesWithoutRerunningOrDuplicating) {
 
   const auto run_json = nlohmann::json::parse(readText(fs::path(o.out_dir) / "run.json"));
   EXPECT_EQ(run_json["invocations"].size(), 3u);
+}
+
+TEST(Harness, RunsSeveralSceneSetsWithDistinctIds) {
+  TempDir dir;
+  HarnessOptions o = tinyExperiment(dir);
+  const fs::path real = dir.path() / "scenes_real";
+  fs::create_directories(real);
+  fs::copy_file(fs::path(GRTC_SOURCE_DIR) / "scenes" / "easy.xml", real / "easy.xml");  // the same stem
+  o.scene_dirs.push_back(real.string());
+  o.approaches = {"rrt"};
+  o.runs = 1;
+  o.jobs = 2;
+  const HarnessSummary s = runHarness(o);
+  EXPECT_EQ(s.total, 2);
+  EXPECT_EQ(s.recorded, 2);
+  const std::string text = readText(fs::path(o.out_dir) / "results.jsonl");
+  std::set<std::string> ids;
+  for (const std::string& l : lines(text)) ids.insert(sceneIdOf(nlohmann::json::parse(l)));
+  EXPECT_EQ(ids, (std::set<std::string>{"scenes/easy", "scenes_real/easy"}));
+  EXPECT_EQ(keysOf(text).size(), 2u);
+  const auto run_json = nlohmann::json::parse(readText(fs::path(o.out_dir) / "run.json"));
+  EXPECT_EQ(run_json["invocations"][0]["scene_sets"].size(), 2u);
+  EXPECT_EQ(runHarness(o).already_recorded, 2);  // resuming finds both
+  const Report rep = buildReport(readResultsFile((fs::path(o.out_dir) / "results.jsonl").string()), "r");
+  EXPECT_EQ(rep.scene_sets, (std::vector<std::string>{"scenes", "scenes_real"}));
+  EXPECT_EQ(rep.per_set[1][0].runs, 1);
 }
 
 TEST(Harness, ChildThatFailsOrPrintsGarbageRecordsNothing) {
