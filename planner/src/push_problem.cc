@@ -4,6 +4,7 @@
 #include <cmath>
 #include <limits>
 #include <numbers>
+#include <stdexcept>
 
 #include "grtc/planner/grasp_goal.h"
 #include "grtc/planner/physics_goal.h"
@@ -99,6 +100,14 @@ double approachDistance(const Pose2& gripper, const ApproachState& c) {
 std::vector<ApproachState> approachStates(const sim::World& world, int object_index, double target_x,
                                           double target_y, const ApproachParams& params) {
   sim::World scratch(world.scenePtr(), world.limits());
+  return approachStates(scratch, world, object_index, target_x, target_y, params);
+}
+
+std::vector<ApproachState> approachStates(sim::World& scratch, const sim::World& world, int object_index,
+                                          double target_x, double target_y, const ApproachParams& params) {
+  if (scratch.scenePtr() != world.scenePtr())
+    throw std::invalid_argument("approachStates: the scratch world holds another scene");
+  scratch.setLimits(world.limits());
   scratch.restore(world.snapshot());
   const Pose2 o = world.objectPose(object_index);
   const double push_dir = std::atan2(target_y - o.y, target_x - o.x);

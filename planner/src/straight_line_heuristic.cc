@@ -75,6 +75,7 @@ StraightLineHeuristic::StraightLineHeuristic(HeuristicConfig config, uint64_t se
   require(c.near_draws >= 0 && c.max_draws >= 1, "near_draws >= 0 and max_draws >= 1");
   require(c.candidates >= 1 && c.retries_per_object >= 0, "candidates >= 1, retries >= 0");
   require(c.target_radius_m >= 0, "target_radius_m must not be negative");
+  require(c.max_approach_checks >= 1, "max_approach_checks must be at least 1");
 }
 
 std::string StraightLineHeuristic::name() const {
@@ -88,6 +89,12 @@ const RobotFootprint& StraightLineHeuristic::footprint(const sim::World& world) 
     footprint_scene_ = world.scenePtr();
   }
   return footprint_;
+}
+
+sim::World& StraightLineHeuristic::scratch(const sim::World& world) const {
+  if (!scratch_ || scratch_->scenePtr() != world.scenePtr())
+    scratch_ = std::make_unique<sim::World>(world.scenePtr(), world.limits());
+  return *scratch_;
 }
 
 ReachSweep StraightLineHeuristic::sweep(const sim::World& world) const {
@@ -171,6 +178,15 @@ TargetChoice StraightLineHeuristic::placeTarget(const sim::World& world, const R
       if (std::hypot(x - a.x, y - a.y) < c.target_radius_m) return false;
     return true;
   };
+  // The session's own check (GuidedSession: approachStates on the world it
+  // passes to next(), so with its ValidityLimits): a target it cannot
+  // approach fails there without planning, so it is not a proposal.
+  auto approachable = [&](double x, double y) {
+    if (!c.require_approach_state) return true;
+    if (!approachStates(scratch(world), world, index, x, y, c.approach).empty()) return true;
+    ++out.filtered;
+    return false;
+  };
 
   const uint64_t stream_key = stream * 0x10001ull + static_cast<uint64_t>(index);
   Uniform uniform(splitmix64(seed_ ^ splitmix64(stream_key)));
@@ -188,7 +204,11 @@ TargetChoice StraightLineHeuristic::placeTarget(const sim::World& world, const R
     if (!paper && moved < c.target_radius_m) continue;
     if (!feasible(x, y)) continue;
     ++out.feasible;
-    if (paper) {  // the paper takes the first feasible draw
+    if (paper) {  // the paper takes the first feasible draw (that can be approached)
+      if (!approachable(x, y)) {
+        if (out.filtered >= c.max_approach_checks) return out;
+        continue;
+      }
       out.found = true;
       out.x = x;
       out.y = y;
@@ -211,7 +231,8 @@ TargetChoice StraightLineHeuristic::placeTarget(const sim::World& world, const R
   for (const Candidate& k : candidates) balance += side(k.x, k.y);
   const int free_side = balance >= 0 ? 1 : -1;
   const TargetScoreWeights& w = c.weights;
-  double best_score = -std::numeric_limits<double>::infinity();
+  std::vector<std::pair<double, int>> ranked;  // (score, candidate index)
+  ranked.reserve(candidates.size());
   for (const Candidate& k : candidates) {
     const double ux = k.x - p.x, uy = k.y - p.y, dist = std::hypot(ux, uy);
     const double along = (tx * ux + ty * uy) / dist, across = std::abs(-ty * ux + tx * uy) / dist;
@@ -228,13 +249,24 @@ TargetChoice StraightLineHeuristic::placeTarget(const sim::World& world, const R
                          w.wall_clearance * wall_gap - w.distance * dist + w.sideways * across -
                          w.backwards * std::max(0.0, -along) +
                          (side(k.x, k.y) == free_side ? w.free_side : 0.0);
-    if (score > best_score) {
-      best_score = score;
-      out.found = true;
-      out.x = k.x;
-      out.y = k.y;
-      out.near_regime = k.near;
+    ranked.emplace_back(score, static_cast<int>(ranked.size()));
+  }
+  // Best first; equal scores in draw order. Only the approach check costs
+  // (one scratch world, a few mj_forward): candidates are checked in this
+  // order until one passes, usually the first.
+  std::stable_sort(ranked.begin(), ranked.end(),
+                   [](const auto& a, const auto& b) { return a.first > b.first; });
+  for (const auto& [score, i] : ranked) {
+    const Candidate& k = candidates[i];
+    if (!approachable(k.x, k.y)) {
+      if (out.filtered >= c.max_approach_checks) break;
+      continue;
     }
+    out.found = true;
+    out.x = k.x;
+    out.y = k.y;
+    out.near_regime = k.near;
+    break;
   }
   return out;
 }
@@ -245,9 +277,31 @@ std::optional<HighLevelAction> StraightLineHeuristic::next(
   // The history length picks the random stream: a repeated call on the same
   // state and history gives the same action, a call after a failure another.
   const uint64_t stream = history.size();
-  return config_.variant == HeuristicVariant::kPaper ? nextPaper(current, stream)
-                                                     : nextImproved(current, history, stream);
+  std::optional<HighLevelAction> a = config_.variant == HeuristicVariant::kPaper
+                                         ? nextPaper(current, stream)
+                                         : nextImproved(current, history, stream);
+  filtered_total_ += decision_.filtered;
+  return a;
 }
+
+namespace {
+
+// Why an object got no target: nothing feasible at all, or feasible targets
+// that could not be approached.
+std::string noTargetReason(const std::string& name, const TargetChoice& t) {
+  if (t.filtered == 0)
+    return fmt::format("no free target for {} outside the swept volume after {} draws", name, t.draws);
+  return fmt::format("no target for {} with an approach state: {} without one skipped after {} draws",
+                     name, t.filtered, t.draws);
+}
+
+std::string filteredNote(int filtered) {
+  if (filtered == 0) return "";
+  return fmt::format("; {} target{} without an approach state skipped", filtered,
+                     filtered == 1 ? "" : "s");
+}
+
+}  // namespace
 
 std::optional<HighLevelAction> StraightLineHeuristic::push(const sim::World& world, int index,
                                                            const TargetChoice& t,
@@ -255,8 +309,8 @@ std::optional<HighLevelAction> StraightLineHeuristic::push(const sim::World& wor
   const auto& o = world.scene().objects()[index];
   decision_.object = index;
   decision_.target = t;
-  decision_.reason = fmt::format("{} blocks the reach; push to ({:.3f}, {:.3f}) after {} draws{}",
-                                 o.name, t.x, t.y, t.draws, note);
+  decision_.reason = fmt::format("{} blocks the reach; push to ({:.3f}, {:.3f}) after {} draws{}{}",
+                                 o.name, t.x, t.y, t.draws, filteredNote(decision_.filtered), note);
   return HighLevelAction::push(o.name, t.x, t.y);
 }
 
@@ -270,11 +324,11 @@ std::optional<HighLevelAction> StraightLineHeuristic::nextPaper(const sim::World
   }
   const int index = s.blockers.front();
   const TargetChoice t = placeTarget(world, s, index, {}, stream);
+  decision_.filtered += t.filtered;
   if (!t.found) {
     decision_.object = index;
     decision_.target = t;
-    decision_.reason = fmt::format("no free target for {} outside the swept volume after {} draws",
-                                   world.scene().objects()[index].name, t.draws);
+    decision_.reason = noTargetReason(world.scene().objects()[index].name, t);
     return std::nullopt;
   }
   return push(world, index, t, "");
@@ -322,6 +376,7 @@ std::optional<HighLevelAction> StraightLineHeuristic::nextImproved(
       passed_over.push_back(fmt::format("{} failed {} times", name, avoid.size()));
     } else {
       const TargetChoice t = placeTarget(world, s, index, avoid, stream);
+      decision_.filtered += t.filtered;
       if (t.found) {
         std::string note;
         if (!avoid.empty())
@@ -332,8 +387,7 @@ std::optional<HighLevelAction> StraightLineHeuristic::nextImproved(
       }
       decision_.object = index;
       decision_.target = t;
-      passed_over.push_back(fmt::format(
-          "no free target for {} outside the swept volume after {} draws", name, t.draws));
+      passed_over.push_back(noTargetReason(name, t));
     }
     if (!c.try_next_blocker) break;
   }

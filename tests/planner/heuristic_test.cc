@@ -1,6 +1,7 @@
 // The straight-line heuristic (paper, Algorithm 2) and its improved variant:
 // the blocker it names, the constraints its targets satisfy, bounded search,
-// determinism, retries.
+// determinism, retries, and the approach filter (a target the session could
+// not approach is never proposed).
 #include <fmt/format.h>
 #include <gtest/gtest.h>
 
@@ -8,8 +9,10 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <numbers>
 
 #include "grtc/common/errors.h"
+#include "grtc/planner/push_problem.h"
 #include "grtc/planner/straight_line_heuristic.h"
 #include "grtc/sim/grasp.h"
 #include "support/test_scenes.h"
@@ -309,12 +312,244 @@ TEST(HeuristicImproved, RetriesAFailedObjectWithADifferentTargetThenMovesOn) {
   EXPECT_EQ(paper.next(world, history)->object, "near");
 }
 
+// --- The approach filter -----------------------------------------------------
+
+HeuristicConfig unfiltered(HeuristicConfig c) {
+  c.require_approach_state = false;
+  return c;
+}
+
+bool approachable(const sim::World& world, const HighLevelAction& a) {
+  return !approachStates(world, world.scene().objectIndex(a.object), a.x, a.y).empty();
+}
+
+// Goal and blocker 0.14 m from the right wall (y = -0.2), so the reach line
+// runs towards that wall. The blocker's way out of the corridor is away from
+// the wall (+y): the side approaching state for that push lies beyond the
+// wall, the in-hand one past the yaw limit (or rotated so far the push would
+// miss), so most unfiltered first choices cannot be approached. Over 20
+// seeds: whenever the unfiltered choice has no approaching state, the
+// filtered one (same seed, same draws) has one, the skipped targets are
+// counted and the reason says so; otherwise nothing changes.
+sim::SceneSpec nearWallCorridorSpec() {
+  sim::SceneSpec spec = corridorSpec({sim::cylinderAt("front", 1.45, -0.2)});
+  spec.objects[0].y = -0.2;  // the goal
+  return spec;
+}
+
+TEST(HeuristicApproachFilter, FirstChoiceWithoutApproachStateIsSkipped) {
+  auto scene = test::load(nearWallCorridorSpec());
+  sim::World world(scene);
+  for (const HeuristicConfig& c : {paperConfig(), improvedDirectConfig()}) {
+    int blocked_first_choices = 0;
+    for (uint64_t seed = 1; seed <= 20; ++seed) {
+      StraightLineHeuristic raw(unfiltered(c), seed), h(c, seed);
+      const auto first = raw.next(world, {});
+      ASSERT_TRUE(first && !first->isReach()) << raw.lastReason();
+      EXPECT_EQ(raw.lastDecision().filtered, 0);
+      const auto a = h.next(world, {});
+      ASSERT_TRUE(a && !a->isReach()) << h.lastReason();
+      EXPECT_EQ(a->object, "front");
+      EXPECT_TRUE(approachable(world, *a)) << h.name() << " seed " << seed << ": " << h.lastReason();
+      expectTargetConstraints(world, c, h.lastDecision());
+      if (approachable(world, *first)) {
+        // The first choice passes: the filter changes nothing.
+        EXPECT_EQ(a->x, first->x);
+        EXPECT_EQ(a->y, first->y);
+        EXPECT_EQ(h.lastDecision().filtered, 0);
+        EXPECT_EQ(h.lastReason(), raw.lastReason());
+        continue;
+      }
+      ++blocked_first_choices;
+      EXPECT_TRUE(a->x != first->x || a->y != first->y);
+      EXPECT_GT(h.lastDecision().filtered, 0);
+      EXPECT_EQ(h.lastDecision().target.filtered, h.lastDecision().filtered);
+      EXPECT_EQ(h.filteredProposals(), h.lastDecision().filtered);
+      EXPECT_NE(h.lastReason().find("without an approach state skipped"), std::string::npos)
+          << h.lastReason();
+      std::printf("%s seed %llu: %s\n", h.name().c_str(), static_cast<unsigned long long>(seed),
+                  h.lastReason().c_str());
+    }
+    EXPECT_GT(blocked_first_choices, 0) << "the scene no longer tests the filter for "
+                                        << StraightLineHeuristic(c, 1).name();
+  }
+}
+
+// The filter counts over the session and is deterministic: a repeated call
+// gives the same action and counts again; the counter is the sum.
+TEST(HeuristicApproachFilter, CounterSumsOverCallsAndNextStaysDeterministic) {
+  auto scene = test::load(nearWallCorridorSpec());
+  sim::World world(scene);
+  for (const HeuristicConfig& c : {paperConfig(), improvedDirectConfig()}) {
+    StraightLineHeuristic a(c, 3), b(c, 3);
+    long long sum = 0;
+    for (size_t k = 0; k < 6; ++k) {
+      std::vector<ActionOutcome> history(k);  // a new random stream per call
+      const auto x = a.next(world, history);
+      sum += a.lastDecision().filtered;
+      const auto again = a.next(world, history);
+      sum += a.lastDecision().filtered;
+      const auto other = b.next(world, history);
+      ASSERT_TRUE(x && again && other);
+      EXPECT_EQ(again->x, x->x);
+      EXPECT_EQ(again->y, x->y);
+      EXPECT_EQ(other->x, x->x);
+      EXPECT_EQ(other->y, x->y);
+      EXPECT_EQ(b.lastDecision().filtered, a.lastDecision().filtered);
+    }
+    EXPECT_EQ(a.filteredProposals(), sum);
+    EXPECT_GT(sum, 0);
+  }
+}
+
+// An object pressed against the right wall, met by a reach line running
+// towards that wall (goal at its back corner): every push of it needs the gripper in the wall, past the yaw
+// limit or rotated so far it would miss the target. kImproved passes it over
+// (like an object without a free target) and pushes the next blocker, which
+// can be approached; kPaper, memoryless, gives up on it with the reason.
+TEST(HeuristicApproachFilter, ObjectPressedAgainstAWallIsPassedOver) {
+  using S = sim::ShelfDims;
+  const double wall_y = S::kInteriorYMin + S::kCylinderRadius + 0.001;
+  sim::SceneSpec spec;
+  spec.model_name = "wall_pressed";
+  spec.objects.push_back(sim::cylinderAt("goal", 1.72, -0.28));
+  spec.objects.push_back(sim::cylinderAt("pressed", 1.55, wall_y));
+  spec.objects.push_back(sim::cylinderAt("free", 1.30, -0.12));
+  spec.goal_name = "goal";
+  auto scene = test::load(spec);
+  sim::World world(scene);
+  const int pressed = world.scene().objectIndex("pressed");
+  {
+    StraightLineHeuristic raw(unfiltered(improvedDirectConfig()), 1);
+    ASSERT_TRUE(raw.next(world, {}));
+    const ReachSweep& s = raw.lastDecision().sweep;
+    ASSERT_GE(s.blockers.size(), 2u) << raw.lastReason();
+    ASSERT_EQ(s.blockers[0], world.scene().objectIndex("free")) << raw.lastReason();
+    ASSERT_EQ(s.blockers[1], pressed) << raw.lastReason();
+  }
+  // Whatever the target in the shelf (away from the wall), "pressed" cannot be approached.
+  const Pose2 o = world.objectPose(pressed);
+  for (int k = 0; k <= 8; ++k) {
+    const double dir = k * std::numbers::pi / 8, d = 0.2;
+    EXPECT_TRUE(approachStates(world, pressed, o.x + d * std::cos(dir), o.y + d * std::sin(dir)).empty())
+        << "direction " << dir;
+  }
+  // History: "free" failed 3 times, so kImproved moves on to "pressed".
+  std::vector<ActionOutcome> history;
+  for (int i = 0; i < 3; ++i)
+    history.push_back({HighLevelAction::push("free", 1.3, 0.1 + 0.05 * i), false, "push", "timeout"});
+  HeuristicConfig c = improvedDirectConfig();
+  c.reach_when_exhausted = false;
+  StraightLineHeuristic h(c, 1);
+  EXPECT_FALSE(h.next(world, history)) << h.lastReason();
+  EXPECT_GT(h.lastDecision().filtered, 0);
+  EXPECT_EQ(h.lastDecision().object, pressed);
+  EXPECT_FALSE(h.lastDecision().target.found);
+  EXPECT_NE(h.lastReason().find("no target for pressed with an approach state"), std::string::npos)
+      << h.lastReason();
+  // Unfiltered it would have proposed a push of "pressed" that fails.
+  StraightLineHeuristic raw(unfiltered(c), 1);
+  const auto doomed = raw.next(world, history);
+  ASSERT_TRUE(doomed && !doomed->isReach()) << raw.lastReason();
+  EXPECT_EQ(doomed->object, "pressed");
+  EXPECT_FALSE(approachable(world, *doomed));
+}
+
+// The paper variant keeps drawing past unapproachable targets, but no
+// further than max_approach_checks: an object nothing can approach ends the
+// session quickly with a reason.
+TEST(HeuristicApproachFilter, PaperGivesUpOnAnUnapproachableBlockerQuickly) {
+  using S = sim::ShelfDims;
+  const double wall_y = S::kInteriorYMin + S::kCylinderRadius + 0.001;
+  sim::SceneSpec spec;
+  spec.model_name = "wall_pressed_only";
+  spec.objects.push_back(sim::cylinderAt("goal", 1.72, -0.28));
+  spec.objects.push_back(sim::cylinderAt("pressed", 1.55, wall_y));
+  spec.goal_name = "goal";
+  sim::World world(test::load(spec));
+  ASSERT_EQ(StraightLineHeuristic(paperConfig(), 1).sweep(world).blockers,
+            std::vector<int>{world.scene().objectIndex("pressed")});
+  StraightLineHeuristic h(paperConfig(), 1);
+  const auto t0 = Clock::now();
+  EXPECT_FALSE(h.next(world, {}));
+  const double ms = std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
+  EXPECT_EQ(h.lastDecision().filtered, h.config().max_approach_checks);
+  EXPECT_NE(h.lastReason().find("no target for pressed with an approach state: 100 without one"),
+            std::string::npos)
+      << h.lastReason();
+  EXPECT_LT(ms, 2000.0);
+  std::printf("unapproachable blocker, paper: %.2f ms for %d checks: %s\n", ms,
+              h.lastDecision().filtered, h.lastReason().c_str());
+  // The improved variant reaches instead (reach_when_exhausted).
+  StraightLineHeuristic improved(improvedDirectConfig(), 1);
+  const auto a = improved.next(world, {});
+  ASSERT_TRUE(a);
+  EXPECT_TRUE(a->isReach()) << improved.lastReason();
+}
+
+// The heuristic checks in one scratch world per scene; that gives what the
+// session's call (a fresh world each time) gives.
+TEST(HeuristicApproachFilter, ScratchWorldGivesTheSessionsApproachStates) {
+  sim::World world(benchScene(4));
+  sim::World scratch(world.scenePtr());
+  int non_empty = 0, empty = 0;
+  for (int i = 0; i < static_cast<int>(world.scene().objects().size()); ++i) {
+    if (i == world.scene().goalIndex()) continue;
+    const Pose2 o = world.objectPose(i);
+    for (int k = 0; k < 8; ++k) {
+      const double dir = k * std::numbers::pi / 4;
+      const double x = o.x + 0.2 * std::cos(dir), y = o.y + 0.2 * std::sin(dir);
+      const auto fresh = approachStates(world, i, x, y);
+      const auto reused = approachStates(scratch, world, i, x, y);
+      ASSERT_EQ(fresh.size(), reused.size());
+      for (size_t j = 0; j < fresh.size(); ++j) {
+        EXPECT_EQ(fresh[j].kind, reused[j].kind);
+        EXPECT_EQ(fresh[j].gripper.x, reused[j].gripper.x);
+        EXPECT_EQ(fresh[j].gripper.yaw, reused[j].gripper.yaw);
+        EXPECT_EQ(fresh[j].rotation_rad, reused[j].rotation_rad);
+      }
+      (fresh.empty() ? empty : non_empty) += 1;
+    }
+  }
+  EXPECT_GT(empty, 0);
+  EXPECT_GT(non_empty, 0);
+}
+
+// What the sessions on the bench scenes see first: a push the session can approach.
+TEST(HeuristicApproachFilter, BenchFirstProposalsCanBeApproached) {
+  int pushes = 0, were_blocked = 0;
+  for (int n = 1; n <= 10; ++n) {
+    sim::World world(benchScene(n));
+    for (HeuristicVariant v : {HeuristicVariant::kPaper, HeuristicVariant::kImproved}) {
+      HeuristicConfig c;
+      c.variant = v;
+      for (uint64_t seed = 1; seed <= 5; ++seed) {
+        StraightLineHeuristic h(c, seed);
+        const auto a = h.next(world, {});
+        ASSERT_TRUE(a) << "scene " << n << ": " << h.lastReason();
+        if (a->isReach()) continue;
+        EXPECT_TRUE(approachable(world, *a)) << "scene " << n << ": " << h.lastReason();
+        ++pushes;
+        StraightLineHeuristic raw(unfiltered(c), seed);
+        const auto r = raw.next(world, {});
+        were_blocked += r && !r->isReach() && !approachable(world, *r);
+      }
+    }
+  }
+  std::printf("bench first proposals: %d pushes, %d unfiltered ones could not be approached\n", pushes,
+              were_blocked);
+  EXPECT_GT(pushes, 50);
+}
+
 TEST(HeuristicConfigCheck, RejectsOutOfRangeValues) {
   HeuristicConfig c;
   c.max_draws = 0;
   EXPECT_THROW(StraightLineHeuristic(c, 1), InputError);
   c = {};
   c.sweep_step_m = 0;
+  EXPECT_THROW(StraightLineHeuristic(c, 1), InputError);
+  c = {};
+  c.max_approach_checks = 0;
   EXPECT_THROW(StraightLineHeuristic(c, 1), InputError);
   EXPECT_EQ(StraightLineHeuristic(paperConfig(), 1).name(), "straight-line-paper");
   EXPECT_EQ(StraightLineHeuristic(HeuristicConfig{}, 1).name(), "straight-line-improved");

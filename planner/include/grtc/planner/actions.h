@@ -51,6 +51,10 @@ class ActionSource {
   virtual std::optional<HighLevelAction> next(const sim::World& current,
                                               const std::vector<ActionOutcome>& history) = 0;
   virtual std::string name() const = 0;
+  /// Proposals the source considered and dropped as infeasible before
+  /// proposing (the heuristic's approach-state filter); 0 for sources that
+  /// propose as they are told.
+  virtual long long filteredProposals() const { return 0; }
 };
 
 }  // namespace grtc::planner

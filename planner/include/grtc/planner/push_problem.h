@@ -34,6 +34,12 @@ struct ApproachParams {
 std::vector<ApproachState> approachStates(const sim::World& world, int object_index,
                                           double target_x, double target_y,
                                           const ApproachParams& params = {});
+/// The same, checking candidates in `scratch` (a world of the same scene,
+/// given world's limits and state here) instead of a new one: for callers that
+/// check many targets (the straight-line heuristic). Same result.
+std::vector<ApproachState> approachStates(sim::World& scratch, const sim::World& world,
+                                          int object_index, double target_x, double target_y,
+                                          const ApproachParams& params = {});
 
 /// Tolerance of the approach goal, measured at the gripper (facts.md: 0.06 on
 /// the pose): |position error| + 0.5 |yaw error| <= tolerance (OMPL's SE(2)

@@ -15,7 +15,10 @@
 // Pure geometry (robot_footprint.h), no physics rollouts: the original re-ran
 // a 3 s rollout per candidate target and had no time-out (facts.md). Every
 // search here is bounded by `max_draws`; "no target" is a result (nullopt and
-// lastReason()), not an exception. Deterministic: next() is a function of the
+// lastReason()), not an exception. A target is proposed only if the session
+// could approach it: approachStates() (push_problem.h), the session's own
+// check, must find an approaching state; targets without one are skipped and
+// counted (filteredProposals()). Deterministic: next() is a function of the
 // seed, the world state and the history (its length picks the random stream).
 // One instance serves one session (it caches the footprint; not thread-safe).
 #pragma once
@@ -27,6 +30,7 @@
 #include <vector>
 
 #include "grtc/planner/actions.h"
+#include "grtc/planner/push_problem.h"
 #include "grtc/planner/robot_footprint.h"
 
 namespace grtc::planner {
@@ -59,6 +63,14 @@ struct HeuristicConfig {
   int near_draws = 200;        ///< then the whole shelf
   int max_draws = 2000;        ///< per object, then give up
   double wall_margin_m = 0.01;  ///< target disc (object radius) kept this far from walls
+  // Approach filter (both variants): a target is proposed only when
+  // approachStates(world, object, x, y, approach) is non-empty, on the world
+  // next() gets. A GuidedSession passes its own world, which carries the
+  // session's ValidityLimits (shelf_clearance_m), and calls approachStates
+  // with default ApproachParams: keep `approach` equal to the session's.
+  bool require_approach_state = true;
+  ApproachParams approach;       ///< as the session's approachStates() call
+  int max_approach_checks = 100;  ///< per object search: failed checks before giving up on it
   // Improved variant only.
   int candidates = 40;            ///< feasible draws scored per target
   double target_radius_m = 0.1;   ///< the session's success disc (d / 2)
@@ -88,6 +100,9 @@ struct TargetChoice {
   int draws = 0;            ///< draws taken
   bool near_regime = false;  ///< from the near region: within near_radius_m, >= min_move_m
   int feasible = 0;         ///< feasible draws seen (kImproved scores all of them)
+  /// Feasible draws skipped because approachStates() found no approaching
+  /// state for them (require_approach_state).
+  int filtered = 0;
 };
 
 /// What the last next() decided and why, for tests and displays.
@@ -95,6 +110,9 @@ struct HeuristicDecision {
   ReachSweep sweep;      ///< the reach line used
   int object = -1;       ///< pushed object (Scene::objects() index) or -1
   TargetChoice target;   ///< its target, when object >= 0
+  /// Targets skipped for want of an approaching state in this decision, over
+  /// every object searched (target.filtered counts only the last one's).
+  int filtered = 0;
   std::string reason;    ///< one line, also lastReason()
 };
 
@@ -113,6 +131,10 @@ class StraightLineHeuristic : public ActionSource {
   const std::string& lastReason() const { return decision_.reason; }
   const HeuristicDecision& lastDecision() const { return decision_; }
   const HeuristicConfig& config() const { return config_; }
+  /// Targets skipped for want of an approaching state, summed over every
+  /// next() call of this instance (one session): HeuristicDecision::filtered
+  /// accumulated. Repeated calls on the same state count again.
+  long long filteredProposals() const override { return filtered_total_; }
 
   /// The direct reach line from the current robot pose: the final gripper yaw
   /// points from the current gripper point at the goal (clamped).
@@ -123,7 +145,11 @@ class StraightLineHeuristic : public ActionSource {
 
   /// Searches a target for object `index` clear of `sweep` by the variant's
   /// rule; never within target_radius_m of a point in `avoid` (next() passes
-  /// an object's failed targets there, kImproved only).
+  /// an object's failed targets there, kImproved only). With
+  /// require_approach_state, only a target approachStates() can approach:
+  /// kPaper keeps drawing past one without, kImproved takes its candidates in
+  /// score order until one has an approaching state (at most
+  /// max_approach_checks failed checks either way).
   /// `stream` selects an independent random stream (next() uses the history
   /// length).
   TargetChoice placeTarget(const sim::World& world, const ReachSweep& sweep, int index,
@@ -131,6 +157,8 @@ class StraightLineHeuristic : public ActionSource {
 
  private:
   const RobotFootprint& footprint(const sim::World& world) const;
+  // A world of the scene for approachStates(), made once per scene.
+  sim::World& scratch(const sim::World& world) const;
   std::optional<HighLevelAction> nextPaper(const sim::World& world, uint64_t stream);
   std::optional<HighLevelAction> nextImproved(const sim::World& world,
                                               const std::vector<ActionOutcome>& history,
@@ -142,9 +170,11 @@ class StraightLineHeuristic : public ActionSource {
   HeuristicConfig config_;
   uint64_t seed_;
   HeuristicDecision decision_;
+  long long filtered_total_ = 0;
   // The footprint depends only on the scene: computed once per scene.
   mutable std::shared_ptr<const sim::Scene> footprint_scene_;
   mutable RobotFootprint footprint_;
+  mutable std::unique_ptr<sim::World> scratch_;
 };
 
 }  // namespace grtc::planner
