@@ -98,7 +98,7 @@ std::vector<std::string> defaultApproaches() {
   registerBuiltinApproaches();
   std::vector<std::string> names;
   for (const ApproachInfo& a : registry())
-    if (!a.takesArgument()) names.push_back(a.name);
+    if (!a.takesArgument() && !a.ablation) names.push_back(a.name);
   return names;  // registration order: baselines first, as in the paper's figure
 }
 

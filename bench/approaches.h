@@ -65,6 +65,7 @@ struct ApproachInfo {
   ApproachRunner run;
   std::string argument;     ///< non-empty: used as "name:<argument>" (e.g. "DIR"); shown in help
   ApproachCheck check;      ///< optional
+  bool ablation = false;    ///< measures one feature: run only when named, not by default
   bool takesArgument() const { return !argument.empty(); }
 };
 
@@ -91,7 +92,7 @@ std::string approachArgument(std::string_view approach);
 std::vector<std::string> approachNames();
 
 /// The approaches run when --approaches is not given: every registered one
-/// that takes no argument.
+/// that takes no argument and is not an ablation.
 std::vector<std::string> defaultApproaches();
 
 /// Where `name` sorts in reports: registration order (the paper's baselines

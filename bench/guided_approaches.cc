@@ -45,11 +45,16 @@ RunOutcome outcomeOf(const planner::SessionResult& r) {
   out.guidance_time_s = r.guidance_time_s;
   out.action_planning_time_s = r.action_planning_time_s;
   out.reach_time_s = r.reach_time_s;
-  out.extra = {{"failures", r.failures}, {"num_controls", r.executed.controls.size()}};
+  out.extra = {{"failures", r.failures},
+               {"num_controls", r.executed.controls.size()},
+               {"reach_probes", r.reach_probes},
+               {"reach_probe_time_s", r.reach_probe_time_s},
+               {"reached_by_probe", r.reached_by_probe},
+               {"filtered_proposals", r.filtered_proposals}};
   return out;
 }
 
-RunOutcome runHeuristic(planner::HeuristicVariant variant, const RunSpec& spec) {
+RunOutcome runHeuristic(planner::HeuristicVariant variant, const RunSpec& spec, bool reach_probes) {
   auto scene = sim::Scene::loadFile(spec.scene_file);
   sim::World world(scene);
   planner::HeuristicConfig hc;
@@ -57,6 +62,7 @@ RunOutcome runHeuristic(planner::HeuristicVariant variant, const RunSpec& spec) 
   planner::StraightLineHeuristic source(hc, spec.seed);
   planner::GuidedConfig config = guidedConfig(spec);
   config.try_direct = variant == planner::HeuristicVariant::kImproved;
+  if (!reach_probes) config.reach_probe_s = 0;
   return outcomeOf(planner::runGuidedSession(scene, world.snapshot(), source, config));
 }
 
@@ -146,10 +152,18 @@ RunOutcome runScripted(const RunSpec& spec) {
 }  // namespace
 
 void registerGuidedApproaches() {
-  registerApproach("grtc-heuristic", "Guided-RTC with the improved straight-line heuristic and straight-path attempts",
-                   [](const RunSpec& s) { return runHeuristic(planner::HeuristicVariant::kImproved, s); });
+  registerApproach("grtc-heuristic",
+                   "Guided-RTC with the improved straight-line heuristic, straight-path attempts and reach probes",
+                   [](const RunSpec& s) { return runHeuristic(planner::HeuristicVariant::kImproved, s, true); });
+  ApproachInfo noprobe;
+  noprobe.name = "grtc-heuristic-noprobe";
+  noprobe.description = "grtc-heuristic without reach probes (what they add)";
+  noprobe.run = [](const RunSpec& s) { return runHeuristic(planner::HeuristicVariant::kImproved, s, false); };
+  noprobe.ablation = true;
+  registerApproach(std::move(noprobe));
+  // The paper's algorithm as published: no probes.
   registerApproach("grtc-heuristic-paper", "Guided-RTC with the paper's straight-line heuristic and planning",
-                   [](const RunSpec& s) { return runHeuristic(planner::HeuristicVariant::kPaper, s); });
+                   [](const RunSpec& s) { return runHeuristic(planner::HeuristicVariant::kPaper, s, false); });
   registerApproach({"grtc-scripted", "Guided-RTC replaying DIR/<scene>.jsonl once per scene, then the reach",
                     runScripted, /*argument=*/"DIR", /*check=*/checkScriptDir});
 }

@@ -26,6 +26,7 @@ struct Options {
   double time_limit_s = 300.0;
   double push_time_limit_s = 10.0;
   unsigned seed = 1;
+  double reach_probe_s = planner::GuidedConfig{}.reach_probe_s;
   bool json = false;
   std::string plan_out;
   std::string actions_out;
@@ -50,6 +51,7 @@ int run(const Options& opt) {
   config.overall_time_s = opt.time_limit_s;
   config.pushing_time_s = opt.push_time_limit_s;
   config.seed = opt.seed;
+  config.reach_probe_s = opt.reach_probe_s;
   auto scene = sim::Scene::loadFile(opt.scene);
   auto source = planner::makeActionSource(opt.source, opt.seed);
 
@@ -107,6 +109,10 @@ int main(int argc, char** argv) {
   app.add_option("--time-limit", opt.time_limit_s, "T_overall, seconds")->capture_default_str();
   app.add_option("--push-time-limit", opt.push_time_limit_s, "T_pushing, seconds")->capture_default_str();
   app.add_option("--seed", opt.seed, "session seed")->capture_default_str();
+  app.add_option("--reach-probe", opt.reach_probe_s,
+                 "reach probes between actions: first budget, seconds (doubles on an unchanged state; 0: none)")
+      ->capture_default_str()
+      ->check(CLI::NonNegativeNumber);
   app.add_flag("--json", opt.json, "one JSON object with the outcome on stdout");
   app.add_option("--plan-out", opt.plan_out, "write the executed plan here (docs/plan_format.md)");
   app.add_option("--actions-out", opt.actions_out,

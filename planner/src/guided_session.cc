@@ -50,6 +50,8 @@ class Session {
       if (stopped()) return finish("cancelled");
       if (remaining() <= 0) return finish("out_of_time");
       if (result_.proposed_actions >= config_.max_actions) return finish("max_actions");
+      if (std::optional<SessionResult> done = probeReach(index)) return *done;
+      if (remaining() <= 0) return finish("out_of_time");
       report("guidance", index, "", 0, 0);
       const auto t_guidance = Clock::now();
       world_.restore(result_.final_state);
@@ -242,15 +244,51 @@ class Session {
     return false;
   }
 
+  // A reach planned from the latest verified state between actions
+  // (GuidedConfig::reach_probe_s): the session's result when it succeeded or
+  // ended the session, nothing otherwise.
+  std::optional<SessionResult> probeReach(int index) {
+    if (config_.reach_probe_s <= 0 || config_.stop_before_reach) return std::nullopt;
+    const bool new_state = result_.final_state != probe_state_;
+    if (!new_state && result_.reach_probe_time_s > config_.reach_probe_share * elapsed()) return std::nullopt;
+    probe_budget_s_ = new_state ? config_.reach_probe_s : 2.0 * probe_budget_s_;
+    const double budget = std::min(probe_budget_s_, remaining());
+    if (budget <= 0) return std::nullopt;
+    probe_state_ = result_.final_state;
+    ++result_.reach_probes;
+    // A seed of its own for every probe, reproducible from the session seed;
+    // straight paths only on a new state (they are deterministic: on the same
+    // state they fail again).
+    const ReachProbe spec{budget,
+                          subproblemSeed(config_.seed, index, SubproblemKind::kReach) * 2654435761u +
+                              static_cast<unsigned>(result_.reach_probes),
+                          new_state};
+    return reach(index, spec);
+  }
+
+  struct ReachProbe {
+    double budget_s;
+    unsigned seed;
+    bool try_direct;
+  };
+
   // The session's result, or nothing when a failed execution leaves time to
-  // re-plan (closed loop).
-  std::optional<SessionResult> reach(int index) {
-    const double budget = remaining();
+  // re-plan (closed loop) or a probe found no plan.
+  std::optional<SessionResult> reach(int index, std::optional<ReachProbe> probe_spec = std::nullopt) {
+    const bool probe = probe_spec.has_value();
+    const double budget = probe ? probe_spec->budget_s : remaining();
     if (budget <= 0) return finish("out_of_time");
-    const PlanResult r = solver_.solve(
-        subproblem(SubproblemKind::kReach, index, HighLevelAction::reach(), result_.final_state, budget));
+    Subproblem sub = subproblem(SubproblemKind::kReach, index, HighLevelAction::reach(), result_.final_state, budget);
+    if (probe) {
+      sub.config.seed = probe_spec->seed;
+      sub.config.try_direct = sub.config.try_direct && probe_spec->try_direct;
+    }
+    const PlanResult r = solver_.solve(sub);
     result_.reach_time_s += r.planning_time_s;
+    if (probe) result_.reach_probe_time_s += r.planning_time_s;
+    if (!r.success && probe) return std::nullopt;
     if (!r.success) return finish("reach:" + r.failure_reason);
+    result_.reached_by_probe = probe;
     // Executors may run plans in the background: the goal counts once the
     // last execution is confirmed, and only if the world the executor
     // reports has it in the gripper (a robot's can differ from the plan's).
@@ -281,6 +319,7 @@ class Session {
   SessionResult finish(const std::string& reason) {
     if (reason.rfind("reach:execute:", 0) != 0) settle();  // end in the state the world is really in
     result_.failure_reason = reason;
+    result_.filtered_proposals = source_.filteredProposals();
     result_.total_time_s = elapsed();
     return result_;
   }
@@ -298,6 +337,8 @@ class Session {
   std::string last_execution_failure_;
   std::string terminal_failure_;  ///< the violation a failed execution left the world in
   int current_index_ = 0;
+  sim::Snapshot probe_state_;     ///< the state the last reach probe started from
+  double probe_budget_s_ = 0.0;   ///< that probe's budget (doubles on the same state)
   const Clock::time_point t0_;
   SessionResult result_;
 };
@@ -318,6 +359,9 @@ void validate(const GuidedConfig& c) {
   positive(c.target_diameter_m, "target diameter");
   if (c.max_actions < 1) throw InputError(fmt::format("max actions must be at least 1, got {}", c.max_actions));
   if (c.reach_retries < 0) throw InputError(fmt::format("reach retries must be at least 0, got {}", c.reach_retries));
+  if (!(c.reach_probe_s >= 0)) throw InputError(fmt::format("reach probe time must be at least 0 s, got {}", c.reach_probe_s));
+  if (!(c.reach_probe_share > 0 && c.reach_probe_share <= 1))
+    throw InputError(fmt::format("reach probe share must be in (0, 1], got {}", c.reach_probe_share));
   validateShelfClearance(c.margins.shelf_clearance_m);
   // How much grasp margin fits is the scene's gripper's (validateGraspTolerance).
   for (const auto& [value, name] : {std::pair{c.margins.grasp_depth_margin_m, "grasp depth margin"},

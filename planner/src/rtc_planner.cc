@@ -147,14 +147,19 @@ PlanResult planRtc(const std::shared_ptr<const sim::Scene>& scene, const sim::Sn
   sim::World& world = *world_ptr;
   world.restore(start);
 
+  // The time limit covers the straight paths too: a reach's can take
+  // seconds of physics when they all fail, and T_pushing is wall-clock.
+  using Clock = std::chrono::steady_clock;
+  const auto t0 = Clock::now();
+  auto elapsed = [&] { return std::chrono::duration<double>(Clock::now() - t0).count(); };
   if (config.try_direct && goal.direct_paths) {
-    const auto t_direct = std::chrono::steady_clock::now();
     std::vector<const WorldGoalTest*> stops;
     if (goal.direct_preferred) stops.push_back(&goal.direct_preferred);
     stops.push_back(&goal.reached);
     const std::vector<BasePath> paths = goal.direct_paths(world);
     for (const WorldGoalTest* stop : stops) {
       for (const BasePath& path : paths) {
+        if (elapsed() >= config.time_limit_s) break;
         Plan plan = drivePath(world, start, path, config.bounds, config.control_duration_s, *stop,
                               goal.direct_stops_at_goal);
         if (plan.controls.empty()) continue;
@@ -164,7 +169,7 @@ PlanResult planRtc(const std::shared_ptr<const sim::Scene>& scene, const sim::Sn
         result.plan = std::move(plan);
         result.success = result.exact = result.verified = result.direct = true;
         result.stats.physics_steps = world.stepCount();
-        result.planning_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_direct).count();
+        result.planning_time_s = elapsed();
         return result;
       }
     }
@@ -209,9 +214,6 @@ PlanResult planRtc(const std::shared_ptr<const sim::Scene>& scene, const sim::Sn
   }
   setup.setup();
 
-  using Clock = std::chrono::steady_clock;
-  const auto t0 = Clock::now();
-  auto elapsed = [&] { return std::chrono::duration<double>(Clock::now() - t0).count(); };
   double next_report = config.progress_period_s;
   bool cancelled = false;
   ob::PlannerTerminationCondition ptc([&] {

@@ -25,6 +25,10 @@ nlohmann::json sessionJson(const SessionResult& r) {
           {"guidance_time_s", r.guidance_time_s},
           {"action_planning_time_s", r.action_planning_time_s},
           {"reach_time_s", r.reach_time_s},
+          {"reach_probes", r.reach_probes},
+          {"reach_probe_time_s", r.reach_probe_time_s},
+          {"reached_by_probe", r.reached_by_probe},
+          {"filtered_proposals", r.filtered_proposals},
           {"proposed_actions", r.proposed_actions},
           {"successful_actions", r.successful_actions},
           {"failure_reason", r.failure_reason.empty() ? nullptr : nlohmann::json(r.failure_reason)},
@@ -39,10 +43,11 @@ std::string sessionText(const SessionResult& r) {
     out += fmt::format("  {:<34} {}\n", describe(a.outcome.action),
                        a.outcome.success ? fmt::format("ok ({:.1f} s)", a.approach_s + a.push_s)
                                          : fmt::format("failed in {}: {}", a.outcome.failed_phase, a.outcome.reason));
-  out += fmt::format("{}: {:.1f} s in all ({:.1f} s guidance, {:.1f} s actions, {:.1f} s reach), {} of {} actions "
-                     "succeeded",
+  out += fmt::format("{}: {:.1f} s in all ({:.1f} s guidance, {:.1f} s actions, {:.1f} s reach of which {:.1f} s in "
+                     "{} probes), {} of {} actions succeeded{}",
                      r.success ? "success" : "no plan (" + r.failure_reason + ")", r.total_time_s, r.guidance_time_s,
-                     r.action_planning_time_s, r.reach_time_s, r.successful_actions, r.proposed_actions);
+                     r.action_planning_time_s, r.reach_time_s, r.reach_probe_time_s, r.reach_probes,
+                     r.successful_actions, r.proposed_actions, r.reached_by_probe ? " (reached by a probe)" : "");
   return out;
 }
 

@@ -245,6 +245,7 @@ TEST(GuidedSession, ClosedLoopPlansAMissedReachAgainWithoutAskingTheSource) {
   const sim::Snapshot start = sim::World(scene).snapshot();
   GuidedConfig config = blockedConfig();
   config.replan_after_execution = true;
+  config.reach_probe_s = 0;  // only the source's reach: this counts its retries
   for (int retries : {2, 0}) {
     config.reach_retries = retries;
     ScriptedSource source({HighLevelAction::push("blocker", 1.50, 0.15), HighLevelAction::reach()}, "blocked");
@@ -263,6 +264,60 @@ TEST(GuidedSession, ClosedLoopPlansAMissedReachAgainWithoutAskingTheSource) {
       EXPECT_EQ(robot.labels, (std::vector<std::string>{"action 0: approach+push", "reach"}));
     }
   }
+}
+
+// A session never does worse than planning the reach alone: with a source
+// that never asks to reach, a probe from the latest state still finds it.
+TEST(GuidedSession, ReachProbeFindsTheReachTheSourceNeverAsksFor) {
+  auto scene = test::load(test::easyReachSpec(0.25));
+  const sim::Snapshot start = sim::World(scene).snapshot();
+  GuidedConfig config;
+  config.overall_time_s = 30;
+  config.seed = 3;
+  auto run = [&](double probe_s) {
+    ScriptedSource source({HighLevelAction::push("side", 1.50, 0.12)}, "push only");
+    config.reach_probe_s = probe_s;
+    return runGuidedSession(scene, start, source, config);
+  };
+  const SessionResult without = run(0);
+  EXPECT_FALSE(without.success);
+  EXPECT_EQ(without.failure_reason, "source_exhausted");
+  EXPECT_EQ(without.reach_probes, 0);
+
+  const SessionResult with = run(3);
+  ASSERT_TRUE(with.success) << with.failure_reason;
+  EXPECT_TRUE(with.reached_by_probe);
+  EXPECT_EQ(with.reach_probes, 1);    // before the first guidance: the straight reach works
+  EXPECT_EQ(with.proposed_actions, 0);
+  EXPECT_GT(with.reach_probe_time_s, 0.0);
+  EXPECT_LE(with.reach_probe_time_s, with.reach_time_s);
+  sim::World check(scene);
+  check.restore(with.final_state);
+  EXPECT_TRUE(check.goalReached());
+
+  // Same seed, same session.
+  const SessionResult again = run(3);
+  ASSERT_TRUE(again.success);
+  EXPECT_EQ(again.executed.controls.size(), with.executed.controls.size());
+  EXPECT_EQ(again.final_state, with.final_state);
+}
+
+TEST(GuidedSession, ReachProbesStayWithinTheirShareAndBudget) {
+  // Blocked: no probe can reach in a short budget; the source's push opens
+  // the way. Probes run before each action and never exceed their share.
+  auto scene = test::load(blockedSpec());
+  GuidedConfig config = blockedConfig();
+  config.reach_probe_s = 0.5;
+  config.reach_probe_share = 0.5;
+  const SessionResult r = runBlocked(scene, config);
+  EXPECT_GE(r.reach_probes, 1);
+  EXPECT_LE(r.reach_probe_time_s, 0.5 * r.total_time_s + 1.0);  // one probe may start just under the share
+  GuidedConfig bad = config;
+  bad.reach_probe_share = 0;
+  EXPECT_THROW(runBlocked(scene, bad), InputError);
+  bad = config;
+  bad.reach_probe_s = -1;
+  EXPECT_THROW(runBlocked(scene, bad), InputError);
 }
 
 TEST(GuidedSession, MarginsOutOfRangeAreRejectedBeforePlanning) {

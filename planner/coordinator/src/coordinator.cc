@@ -730,6 +730,7 @@ class OutcomeReporter : public planner::ActionSource {
     for (; reported_ < r.actions.size(); ++reported_) publish(r.actions[reported_].outcome, static_cast<int>(reported_));
   }
   std::string name() const override { return inner_.name(); }
+  long long filteredProposals() const override { return inner_.filteredProposals(); }
 
  private:
   void publish(const planner::ActionOutcome& o, int index) {
@@ -756,6 +757,10 @@ Coordinator::Coordinator(msg::Bus& bus, CoordinatorConfig config) : impl_(std::m
   Impl& c = *impl_;
   validate(c.config);
   if (c.config.executor == "bridge") c.config.pipeline_execution = false;  // plan from what the robot saw
+  if (c.config.reach_probe_s)
+    c.config.session.reach_probe_s = *c.config.reach_probe_s;
+  else if (c.config.source == "console" || c.config.source == "none")
+    c.config.session.reach_probe_s = 0;
   c.session_id = c.config.session_id.empty() ? generatedSessionId() : c.config.session_id;
   if (c.config.source == "console")
     c.source = std::make_unique<ConsoleSource>(c, c.config.session.seed);

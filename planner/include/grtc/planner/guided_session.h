@@ -59,6 +59,16 @@ struct GuidedConfig {
   /// robot is still what they want, and a scripted operator cannot say it
   /// again.
   int reach_retries = 2;
+  /// Reach probes: a session never does worse than planning the reach alone.
+  /// Before each action the reach is planned from the latest verified state
+  /// for `reach_probe_s` (doubling while the state stays the same, back to
+  /// this on a new state), as long as probes have had at most
+  /// `reach_probe_share` of the session's time; a verified reach ends the
+  /// session at once. With one core the probes interleave with the actions.
+  /// 0 disables them (and stop_before_reach does: scripted benchmarks time
+  /// the operator's actions).
+  double reach_probe_s = 3.0;
+  double reach_probe_share = 0.5;
   /// Margins for plans a robot executes (0: the paper's rules). Every plan
   /// keeps the robot this far from the walls, and a straight reach ends with
   /// the goal this far inside the gripper where the shelf allows it (see
@@ -98,6 +108,10 @@ struct SessionResult {
   std::vector<ActionRecord> actions;
   std::map<std::string, int> failures;  ///< "phase:reason" -> count
   int failed_executions = 0;            ///< executions that did not go as planned (stopped, goal missed)
+  int reach_probes = 0;                 ///< reach probes planned (GuidedConfig::reach_probe_s)
+  double reach_probe_time_s = 0.0;      ///< their planning time (also in reach_time_s)
+  bool reached_by_probe = false;        ///< the verified reach came from a probe
+  long long filtered_proposals = 0;     ///< ActionSource::filteredProposals() at the end
   Plan executed;                        ///< every executed control, in order
   sim::Snapshot final_state;            ///< the state the session ended in
 };

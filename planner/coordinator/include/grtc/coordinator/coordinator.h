@@ -12,6 +12,7 @@
 #pragma once
 
 #include <memory>
+#include <optional>
 #include <string>
 
 #include "grtc/messaging/bus.h"
@@ -39,6 +40,11 @@ struct CoordinatorConfig {
   /// observed start state and plans every action from the observed state
   /// after the last (pipeline_execution is off).
   std::string executor = "sim";
+  /// Reach probes between actions (GuidedConfig::reach_probe_s). Unset: the
+  /// session's for the heuristic and scripted sources, none for "console"
+  /// (a probe runs before the prompt and would hold the operator) and "none"
+  /// (the baseline reaches at once).
+  std::optional<double> reach_probe_s;
   bool verbose = true;               ///< one stderr line per dispatch/result/execution
 };
 
