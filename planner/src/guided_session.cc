@@ -62,6 +62,18 @@ class Session {
       if (action->isReach()) {
         result_.reached_reach_action = true;
         if (config_.stop_before_reach) return finish("");
+        // A bounded attempt when the source can think again after a miss.
+        if (config_.reach_attempt_s > 0 && source_.reconsidersFailedReach()) {
+          attempt_budget_s_ = attempt_budget_s_ > 0 ? 2.0 * attempt_budget_s_ : config_.reach_attempt_s;
+          if (attempt_budget_s_ < remaining()) {
+            const ReachAttempt attempt{attempt_budget_s_, subproblemSeed(config_.seed, index, SubproblemKind::kReach),
+                                       true, false};
+            if (std::optional<SessionResult> done = reach(index, attempt)) return *done;
+            ++result_.failures["reach:attempt_timeout"];
+            history.push_back({*action, false, "reach", "timeout"});
+            continue;
+          }
+        }
         // Closed loop: a reach that failed in execution is planned again from
         // the observed state, then the source is asked again.
         for (int attempt = 0; attempt <= config_.reach_retries; ++attempt)
@@ -259,34 +271,38 @@ class Session {
     // A seed of its own for every probe, reproducible from the session seed;
     // straight paths only on a new state (they are deterministic: on the same
     // state they fail again).
-    const ReachProbe spec{budget,
-                          subproblemSeed(config_.seed, index, SubproblemKind::kReach) * 2654435761u +
-                              static_cast<unsigned>(result_.reach_probes),
-                          new_state};
+    const ReachAttempt spec{budget,
+                            subproblemSeed(config_.seed, index, SubproblemKind::kReach) * 2654435761u +
+                                static_cast<unsigned>(result_.reach_probes),
+                            new_state, true};
     return reach(index, spec);
   }
 
-  struct ReachProbe {
+  /// A reach with a budget of its own (a probe, or a bounded attempt at the
+  /// source's "reach"): no plan in it does not end the session.
+  struct ReachAttempt {
     double budget_s;
     unsigned seed;
     bool try_direct;
+    bool probe;
   };
 
   // The session's result, or nothing when a failed execution leaves time to
-  // re-plan (closed loop) or a probe found no plan.
-  std::optional<SessionResult> reach(int index, std::optional<ReachProbe> probe_spec = std::nullopt) {
-    const bool probe = probe_spec.has_value();
-    const double budget = probe ? probe_spec->budget_s : remaining();
+  // re-plan (closed loop) or a bounded attempt found no plan.
+  std::optional<SessionResult> reach(int index, std::optional<ReachAttempt> attempt = std::nullopt) {
+    const bool bounded = attempt.has_value();
+    const bool probe = bounded && attempt->probe;
+    const double budget = bounded ? attempt->budget_s : remaining();
     if (budget <= 0) return finish("out_of_time");
     Subproblem sub = subproblem(SubproblemKind::kReach, index, HighLevelAction::reach(), result_.final_state, budget);
-    if (probe) {
-      sub.config.seed = probe_spec->seed;
-      sub.config.try_direct = sub.config.try_direct && probe_spec->try_direct;
+    if (bounded) {
+      sub.config.seed = attempt->seed;
+      sub.config.try_direct = sub.config.try_direct && attempt->try_direct;
     }
     const PlanResult r = solver_.solve(sub);
     result_.reach_time_s += r.planning_time_s;
     if (probe) result_.reach_probe_time_s += r.planning_time_s;
-    if (!r.success && probe) return std::nullopt;
+    if (!r.success && bounded) return std::nullopt;
     if (!r.success) return finish("reach:" + r.failure_reason);
     result_.reached_by_probe = probe;
     // Executors may run plans in the background: the goal counts once the
@@ -339,6 +355,7 @@ class Session {
   int current_index_ = 0;
   sim::Snapshot probe_state_;     ///< the state the last reach probe started from
   double probe_budget_s_ = 0.0;   ///< that probe's budget (doubles on the same state)
+  double attempt_budget_s_ = 0.0; ///< the last bounded reach attempt's budget (doubles)
   const Clock::time_point t0_;
   SessionResult result_;
 };
@@ -359,6 +376,8 @@ void validate(const GuidedConfig& c) {
   positive(c.target_diameter_m, "target diameter");
   if (c.max_actions < 1) throw InputError(fmt::format("max actions must be at least 1, got {}", c.max_actions));
   if (c.reach_retries < 0) throw InputError(fmt::format("reach retries must be at least 0, got {}", c.reach_retries));
+  if (!(c.reach_attempt_s >= 0))
+    throw InputError(fmt::format("reach attempt time must be at least 0 s, got {}", c.reach_attempt_s));
   if (!(c.reach_probe_s >= 0)) throw InputError(fmt::format("reach probe time must be at least 0 s, got {}", c.reach_probe_s));
   if (!(c.reach_probe_share > 0 && c.reach_probe_share <= 1))
     throw InputError(fmt::format("reach probe share must be in (0, 1], got {}", c.reach_probe_share));

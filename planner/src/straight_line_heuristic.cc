@@ -76,6 +76,7 @@ StraightLineHeuristic::StraightLineHeuristic(HeuristicConfig config, uint64_t se
   require(c.candidates >= 1 && c.retries_per_object >= 0, "candidates >= 1, retries >= 0");
   require(c.target_radius_m >= 0, "target_radius_m must not be negative");
   require(c.max_approach_checks >= 1, "max_approach_checks must be at least 1");
+  require(c.failed_reach_margin_step_m >= 0, "failed_reach_margin_step_m must not be negative");
 }
 
 std::string StraightLineHeuristic::name() const {
@@ -132,7 +133,7 @@ ReachSweep StraightLineHeuristic::sweepWithYaw(const sim::World& world, double f
   for (int i = 0; i < static_cast<int>(objects.size()); ++i) {
     if (i == scene.goalIndex()) continue;
     const Pose2 p = world.objectPose(i);
-    const double r = objects[i].footprint_radius_m + config_.margin_m;
+    const double r = objects[i].footprint_radius_m + config_.margin_m + extra_margin_m_;
     const int first = s.volume.firstPoseMeeting(p.x, p.y, r);
     if (first >= 0) met.emplace_back(first, tx * p.x + ty * p.y, i);
   }
@@ -338,6 +339,15 @@ std::optional<HighLevelAction> StraightLineHeuristic::nextImproved(
     const sim::World& world, const std::vector<ActionOutcome>& history, uint64_t stream) {
   const HeuristicConfig& c = config_;
   const sim::Scene& scene = world.scene();
+  // (e) Reaches that failed since the last successful push widen the sweep.
+  int failed_reaches = 0;
+  for (auto it = history.rbegin(); it != history.rend() && !it->success; ++it)
+    failed_reaches += it->action.isReach();
+  extra_margin_m_ = c.failed_reach_margin_step_m * std::min(failed_reaches, 3);
+  struct ResetMargin {
+    double& m;
+    ~ResetMargin() { m = 0.0; }
+  } reset{extra_margin_m_};
   // (d) Among the direct line and lines with other final yaws, the one meeting
   // the fewest objects; ties keep the direct line (the paper's).
   ReachSweep best = sweep(world);
@@ -353,8 +363,11 @@ std::optional<HighLevelAction> StraightLineHeuristic::nextImproved(
   decision_.sweep = std::move(best);
   const ReachSweep& s = decision_.sweep;
   if (s.blockers.empty()) {
-    decision_.reason = fmt::format("nothing meets the straight reach (final yaw {:.2f}): reach",
-                                   s.end_gripper.yaw);
+    decision_.reason = fmt::format("nothing meets the straight reach (final yaw {:.2f}{}): reach",
+                                   s.end_gripper.yaw,
+                                   failed_reaches ? fmt::format(", sweep widened by {:.2f} m after {} failed reaches",
+                                                                extra_margin_m_, failed_reaches)
+                                                  : "");
     return HighLevelAction::reach();
   }
 

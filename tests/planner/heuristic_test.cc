@@ -15,6 +15,7 @@
 #include "grtc/planner/push_problem.h"
 #include "grtc/planner/straight_line_heuristic.h"
 #include "grtc/sim/grasp.h"
+#include "grtc/sim/scene_generator.h"
 #include "support/test_scenes.h"
 
 namespace grtc::planner {
@@ -134,6 +135,26 @@ TEST(HeuristicBlocker, NothingInTheWayMeansReach) {
     ASSERT_TRUE(a);
     EXPECT_TRUE(a->isReach()) << h.lastReason();
   }
+}
+
+TEST(HeuristicBlocker, AFailedReachWidensTheSweep) {
+  // "beside" is 1.5 cm outside the corridor: a fresh heuristic reaches; after
+  // a failed reach it counts as a blocker; a successful push resets that.
+  const double y = startGripperY();
+  const double corridor = sim::kFingerOuterHalfSpanM + sim::ShelfDims::kCylinderRadius + HeuristicConfig{}.margin_m;
+  auto scene = test::load(corridorSpec({sim::cylinderAt("beside", 1.50, y + corridor + 0.015)}));
+  sim::World world(scene);
+  StraightLineHeuristic h(improvedDirectConfig(), 2);
+  EXPECT_TRUE(h.reconsidersFailedReach());
+  ASSERT_TRUE(h.next(world, {}).value().isReach()) << h.lastReason();
+  const ActionOutcome missed{HighLevelAction::reach(), false, "reach", "timeout"};
+  const auto after_miss = h.next(world, {missed});
+  ASSERT_TRUE(after_miss);
+  EXPECT_FALSE(after_miss->isReach()) << h.lastReason();
+  EXPECT_EQ(after_miss->object, "beside");
+  const ActionOutcome pushed{HighLevelAction::push("beside", 1.50, 0.15), true, "", ""};
+  EXPECT_TRUE(h.next(world, {missed, pushed}).value().isReach()) << h.lastReason();
+  EXPECT_FALSE(StraightLineHeuristic(paperConfig(), 2).reconsidersFailedReach());
 }
 
 // Every constraint the heuristic claims for its targets, on the bench scenes.

@@ -55,6 +55,11 @@ class ActionSource {
   /// proposing (the heuristic's approach-state filter); 0 for sources that
   /// propose as they are told.
   virtual long long filteredProposals() const { return 0; }
+  /// Whether a failed reach (in the history as a reach outcome with
+  /// failed_phase "reach") makes the source propose something else. The
+  /// session then gives a reach a bounded attempt (GuidedConfig::reach_attempt_s)
+  /// instead of all the time left.
+  virtual bool reconsidersFailedReach() const { return false; }
 };
 
 }  // namespace grtc::planner

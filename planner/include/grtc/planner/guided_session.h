@@ -69,6 +69,12 @@ struct GuidedConfig {
   /// the operator's actions).
   double reach_probe_s = 3.0;
   double reach_probe_share = 0.5;
+  /// When the source reconsiders a failed reach (ActionSource::
+  /// reconsidersFailedReach: the improved heuristic), its "reach" gets this
+  /// budget (doubling after each failed one) instead of all the time left;
+  /// a failed attempt goes into the history and the source is asked again.
+  /// 0: every reach gets all the time left (the paper).
+  double reach_attempt_s = 10.0;
   /// Margins for plans a robot executes (0: the paper's rules). Every plan
   /// keeps the robot this far from the walls, and a straight reach ends with
   /// the goal this far inside the gripper where the shelf allows it (see

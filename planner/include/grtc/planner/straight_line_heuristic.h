@@ -75,6 +75,10 @@ struct HeuristicConfig {
   int candidates = 40;            ///< feasible draws scored per target
   double target_radius_m = 0.1;   ///< the session's success disc (d / 2)
   int retries_per_object = 2;     ///< extra proposals for an object after failures
+  /// After each failed reach since the last successful push, objects this
+  /// much nearer the swept volume count as blockers too (capped at 3 steps):
+  /// a reach that failed says the straight-line model was too optimistic.
+  double failed_reach_margin_step_m = 0.02;
   bool try_next_blocker = true;   ///< next blocker along the sweep when one cannot be moved
   std::vector<double> alternative_yaw_offsets_rad{-0.25, 0.25};  ///< other reach lines
   bool reach_when_exhausted = true;  ///< "reach" when no blocker can be proposed any more
@@ -135,6 +139,8 @@ class StraightLineHeuristic : public ActionSource {
   /// next() call of this instance (one session): HeuristicDecision::filtered
   /// accumulated. Repeated calls on the same state count again.
   long long filteredProposals() const override { return filtered_total_; }
+  /// kImproved widens its sweep after a failed reach (failed_reach_margin_step_m).
+  bool reconsidersFailedReach() const override { return config_.variant == HeuristicVariant::kImproved; }
 
   /// The direct reach line from the current robot pose: the final gripper yaw
   /// points from the current gripper point at the goal (clamped).
@@ -171,6 +177,7 @@ class StraightLineHeuristic : public ActionSource {
   uint64_t seed_;
   HeuristicDecision decision_;
   long long filtered_total_ = 0;
+  double extra_margin_m_ = 0.0;  ///< added to margin_m by the sweeps of the current next()
   // The footprint depends only on the scene: computed once per scene.
   mutable std::shared_ptr<const sim::Scene> footprint_scene_;
   mutable RobotFootprint footprint_;
