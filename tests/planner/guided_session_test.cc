@@ -320,6 +320,44 @@ TEST(GuidedSession, ReachProbesStayWithinTheirShareAndBudget) {
   EXPECT_THROW(runBlocked(scene, bad), InputError);
 }
 
+// Reaches first; after a missed reach pushes the blocker; then reaches again.
+class ReachFirstSource : public ActionSource {
+ public:
+  std::optional<HighLevelAction> next(const sim::World&, const std::vector<ActionOutcome>& history) override {
+    seen = history;
+    if (history.empty()) return HighLevelAction::reach();
+    if (history.back().action.isReach()) return HighLevelAction::push("blocker", 1.50, 0.15);
+    return HighLevelAction::reach();
+  }
+  std::string name() const override { return "reach-first"; }
+  bool reconsidersFailedReach() const override { return true; }
+  std::vector<ActionOutcome> seen;
+};
+
+TEST(GuidedSession, ABoundedReachAttemptThatMissesGoesBackToTheSource) {
+  auto scene = test::load(blockedSpec());
+  GuidedConfig config = blockedConfig();
+  config.reach_probe_s = 0;
+  config.reach_attempt_s = 0.5;  // the blocked reach is not found this fast
+  ReachFirstSource source;
+  const SessionResult r = runGuidedSession(scene, sim::World(scene).snapshot(), source, config);
+  ASSERT_TRUE(r.success) << r.failure_reason;
+  EXPECT_EQ(r.failures.count("reach:attempt_timeout"), 1u);
+  EXPECT_EQ(r.successful_actions, 1);
+  ASSERT_GE(source.seen.size(), 2u);  // the missed reach, then the push
+  EXPECT_TRUE(source.seen[0].action.isReach());
+  EXPECT_FALSE(source.seen[0].success);
+  EXPECT_EQ(source.seen[0].failed_phase, "reach");
+
+  // A source that does not reconsider gets all the time left at once (the paper).
+  config.reach_attempt_s = 0.5;
+  config.overall_time_s = 2;
+  ScriptedSource scripted({HighLevelAction::reach()}, "reach only");
+  const SessionResult paper = runGuidedSession(scene, sim::World(scene).snapshot(), scripted, config);
+  EXPECT_EQ(paper.failures.count("reach:attempt_timeout"), 0u);
+  EXPECT_NE(paper.failure_reason, "source_exhausted");  // its one reach had all the time
+}
+
 TEST(GuidedSession, MarginsOutOfRangeAreRejectedBeforePlanning) {
   auto scene = test::load(blockedSpec());
   sim::World world(scene);
