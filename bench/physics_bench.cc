@@ -39,8 +39,10 @@ std::string readText(const std::string& path) {
 }
 
 std::shared_ptr<const Scene> loadXml(const std::string& xml, const std::string& label,
-                                     const PhysicsConfig& cfg, const PhysicsBenchOptions& opt) {
-  return Scene::loadString(opt.overrides.empty() ? xml : withOverrides(xml, opt.overrides, label), label, cfg);
+                                     const PhysicsConfig& cfg, const PhysicsBenchOptions& opt,
+                                     const sim::ModelEdit& edit = {}) {
+  return Scene::loadString(opt.overrides.empty() ? xml : withOverrides(xml, opt.overrides, label), label, cfg,
+                           edit);
 }
 
 std::shared_ptr<const Scene> loadSpec(const sim::SceneSpec& spec, const PhysicsConfig& cfg,
@@ -242,13 +244,12 @@ PhysicsRow measurePhysics(const PhysicsCase& c, const PhysicsBenchOptions& opt) 
   row.solver_iterations = cfg.solver_iterations;
 
   row.plane_cylinder = sim::planeCylinderFunction() == sim::PlaneCylinderFunction::kGrtc ? "grtc" : "mujoco";
-  const std::string clutter_xml = opt.scene_file.empty() ? sim::toMjcf(clutterSpec()) : readText(opt.scene_file);
-  const std::string clutter_label = opt.scene_file.empty() ? clutterSpec().model_name : opt.scene_file;
   sim::ModelEdit yawed;
   if (opt.scene_yaw_seed != 0) yawed = [seed = opt.scene_yaw_seed](mjModel* m) { randomizeCylinderYaws(m, seed); };
-  const auto clutter = Scene::loadString(
-      opt.overrides.empty() ? clutter_xml : withOverrides(clutter_xml, opt.overrides, clutter_label),
-      clutter_label, cfg, yawed);
+  const sim::SceneSpec builtin = clutterSpec();
+  const auto clutter = opt.scene_file.empty()
+                           ? loadXml(sim::toMjcf(builtin), builtin.model_name, cfg, opt, yawed)
+                           : loadXml(readText(opt.scene_file), opt.scene_file, cfg, opt, yawed);
   std::vector<Throughput> runs;
   for (int i = 0; i < std::max(1, opt.repeats); ++i) runs.push_back(measureThroughput(clutter, opt.sim_seconds));
   std::sort(runs.begin(), runs.end(), [](const Throughput& a, const Throughput& b) { return a.rtf < b.rtf; });

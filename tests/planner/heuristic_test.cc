@@ -186,33 +186,45 @@ void expectTargetConstraints(const sim::World& world, const HeuristicConfig& c,
   EXPECT_LE(d.target.draws, c.max_draws);
 }
 
-TEST(HeuristicTargets, SatisfyEveryConstraintOnTheBenchScenes) {
-  int pushes = 0, near = 0;
+/// A fresh heuristic's first proposal on each bench scene, for both variants
+/// and seeds 1..`seeds`: `check(world, config, seed, heuristic, push)` for each
+/// push (kImproved may find a line with no blocker: a reach is skipped).
+template <class Check>
+void forEachFirstBenchPush(uint64_t seeds, Check check) {
   for (int n = 1; n <= 10; ++n) {
+    SCOPED_TRACE(fmt::format("scene {}", n));
     sim::World world(benchScene(n));
     for (HeuristicVariant v : {HeuristicVariant::kPaper, HeuristicVariant::kImproved}) {
       HeuristicConfig c;
       c.variant = v;
-      for (uint64_t seed = 1; seed <= 20; ++seed) {
+      for (uint64_t seed = 1; seed <= seeds; ++seed) {
         StraightLineHeuristic h(c, seed);
         const auto a = h.next(world, {});
         ASSERT_TRUE(a) << "scene " << n << ": " << h.lastReason();
-        if (a->isReach()) continue;  // kImproved may find a line with no blocker
-        const HeuristicDecision& d = h.lastDecision();
-        ASSERT_GE(d.object, 0);
-        EXPECT_EQ(a->object, world.scene().objects()[d.object].name);
-        EXPECT_EQ(a->x, d.target.x);
-        EXPECT_EQ(a->y, d.target.y);
-        if (v == HeuristicVariant::kPaper) {
-          EXPECT_EQ(d.object, d.sweep.blockers.front());
-        }
-        expectTargetConstraints(world, c, d);
-        EXPECT_NO_THROW(validateAction(world.scene(), *a));
-        ++pushes;
-        near += d.target.near_regime;
+        if (a->isReach()) continue;
+        check(world, c, seed, h, *a);
       }
     }
   }
+}
+
+TEST(HeuristicTargets, SatisfyEveryConstraintOnTheBenchScenes) {
+  int pushes = 0, near = 0;
+  forEachFirstBenchPush(20, [&](const sim::World& world, const HeuristicConfig& c, uint64_t,
+                                const StraightLineHeuristic& h, const HighLevelAction& a) {
+    const HeuristicDecision& d = h.lastDecision();
+    ASSERT_GE(d.object, 0);
+    EXPECT_EQ(a.object, world.scene().objects()[d.object].name);
+    EXPECT_EQ(a.x, d.target.x);
+    EXPECT_EQ(a.y, d.target.y);
+    if (c.variant == HeuristicVariant::kPaper) {
+      EXPECT_EQ(d.object, d.sweep.blockers.front());
+    }
+    expectTargetConstraints(world, c, d);
+    EXPECT_NO_THROW(validateAction(world.scene(), a));
+    ++pushes;
+    near += d.target.near_regime;
+  });
   EXPECT_GT(pushes, 200);
   EXPECT_GT(near, pushes / 2);  // the bench scenes leave room near most blockers
 }
@@ -539,24 +551,14 @@ TEST(HeuristicApproachFilter, ScratchWorldGivesTheSessionsApproachStates) {
 // What the sessions on the bench scenes see first: a push the session can approach.
 TEST(HeuristicApproachFilter, BenchFirstProposalsCanBeApproached) {
   int pushes = 0, were_blocked = 0;
-  for (int n = 1; n <= 10; ++n) {
-    sim::World world(benchScene(n));
-    for (HeuristicVariant v : {HeuristicVariant::kPaper, HeuristicVariant::kImproved}) {
-      HeuristicConfig c;
-      c.variant = v;
-      for (uint64_t seed = 1; seed <= 5; ++seed) {
-        StraightLineHeuristic h(c, seed);
-        const auto a = h.next(world, {});
-        ASSERT_TRUE(a) << "scene " << n << ": " << h.lastReason();
-        if (a->isReach()) continue;
-        EXPECT_TRUE(approachable(world, *a)) << "scene " << n << ": " << h.lastReason();
-        ++pushes;
-        StraightLineHeuristic raw(unfiltered(c), seed);
-        const auto r = raw.next(world, {});
-        were_blocked += r && !r->isReach() && !approachable(world, *r);
-      }
-    }
-  }
+  forEachFirstBenchPush(5, [&](const sim::World& world, const HeuristicConfig& c, uint64_t seed,
+                               const StraightLineHeuristic& h, const HighLevelAction& a) {
+    EXPECT_TRUE(approachable(world, a)) << h.lastReason();
+    ++pushes;
+    StraightLineHeuristic raw(unfiltered(c), seed);
+    const auto r = raw.next(world, {});
+    were_blocked += r && !r->isReach() && !approachable(world, *r);
+  });
   std::printf("bench first proposals: %d pushes, %d unfiltered ones could not be approached\n", pushes,
               were_blocked);
   EXPECT_GT(pushes, 50);

@@ -114,13 +114,20 @@ std::string generatorError(const GeneratorOptions& o) {
 
 // ---- Bundled scenes -------------------------------------------------------
 
+std::vector<fs::path> xmlFilesIn(const fs::path& dir) {
+  std::vector<fs::path> files;
+  for (const auto& entry : fs::directory_iterator(dir))
+    if (entry.path().extension() == ".xml") files.push_back(entry.path());
+  std::sort(files.begin(), files.end());
+  return files;
+}
+
 TEST(SceneFiles, EveryBenchSceneLoadsWithTenObjectsAndTheGoalAtTheBack) {
   int count = 0;
-  for (const auto& entry : fs::directory_iterator(kScenes / "bench")) {
-    if (entry.path().extension() != ".xml") continue;
+  for (const fs::path& file : xmlFilesIn(kScenes / "bench")) {
     ++count;
-    SCOPED_TRACE(entry.path().string());
-    World w(Scene::loadFile(entry.path().string()));
+    SCOPED_TRACE(file.string());
+    World w(Scene::loadFile(file.string()));
     EXPECT_EQ(w.scene().objects().size(), 10u);
     EXPECT_EQ(w.scene().goal().name, "obj_0");
     const Pose2 goal = w.objectPose(w.scene().goalIndex());
@@ -172,11 +179,10 @@ TEST(SceneFiles, BenchRealScenesAreWhatTheirCommandsDraw) {
 
 TEST(SceneFiles, EveryBenchRealSceneLoadsAsTheRealWorldGivesIt) {
   int count = 0, goals_within_1cm = 0, touching = 0;
-  for (const auto& entry : fs::directory_iterator(kScenes / "bench_real")) {
-    if (entry.path().extension() != ".xml") continue;
+  for (const fs::path& file : xmlFilesIn(kScenes / "bench_real")) {
     ++count;
-    SCOPED_TRACE(entry.path().string());
-    World w(Scene::loadFile(entry.path().string()));
+    SCOPED_TRACE(file.string());
+    World w(Scene::loadFile(file.string()));
     EXPECT_EQ(w.scene().objects().size(), 10u);
     EXPECT_EQ(w.scene().goal().name, "obj_0");
     EXPECT_EQ(w.checkState(), Violation::kNone);
