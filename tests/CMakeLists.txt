@@ -74,6 +74,8 @@ grtc_cli_test(bench_physics_short 0 ${bench_cli} physics --seconds 0.5 --repeats
 grtc_cli_test(bench_physics_scene_file 0 ${bench_cli} physics --scene ${GRTC_SOURCE_DIR}/scenes/bench/scene_01.xml --seconds 0.5 --repeats 1)
 grtc_cli_test(bench_no_subcommand 2 ${bench_cli})
 grtc_cli_test(bench_bad_timestep 2 ${bench_cli} physics --timestep 1)
+grtc_cli_test(bench_bad_plane_cylinder --stderr "--plane-cylinder: foo not in" 2 ${bench_cli} physics --plane-cylinder foo)
+grtc_cli_test(bench_bad_yaw_draws --stderr "--yaw-draws" 2 ${bench_cli} physics --yaw-draws -1)
 grtc_cli_test(bench_not_a_scene --stderr "^grtc-bench: scene .*: invalid MJCF" 2 ${bench_cli} physics --scene ${CMAKE_CURRENT_SOURCE_DIR}/cli/plan_without_states.json)
 
 grtc_test(guided_tests planner/guided_session_test.cc)
@@ -121,6 +123,8 @@ grtc_cli_test(guide_malformed_action_file --stderr "^grtc-guide: action file .*a
   ${guide_cli} --scene ${easy} --source scripted:${CMAKE_CURRENT_SOURCE_DIR}/cli/actions_missing_xy.jsonl --time-limit 5)
 grtc_cli_test(guide_bad_time_limit --stderr "^grtc-guide: overall time limit must be a positive number" 2
   ${guide_cli} --scene ${easy} --source heuristic --time-limit -3)
+grtc_cli_test(guide_bad_reach_probe --stderr "^grtc-guide: reach probe time must be at least 0 s, got -1" 2
+  ${guide_cli} --scene ${easy} --source heuristic --reach-probe -1)
 grtc_cli_test(guide_missing_scene --stderr "^grtc-guide: scene /nonexistent.xml: cannot open" 2
   ${guide_cli} --scene /nonexistent.xml --source heuristic)
 grtc_cli_test(guide_reaches_easy 0
@@ -184,6 +188,7 @@ endforeach()
 set(coord_cli $<TARGET_FILE:grtc-coordinator>)
 grtc_cli_test(coordinator_help 0 ${coord_cli} --help)
 grtc_cli_test(coordinator_bad_race --stderr "^grtc-coordinator: race must be 1..16" 2 ${coord_cli} --race 0 --lcm-url memq://)
+grtc_cli_test(coordinator_bad_reach_probe --stderr "^grtc-coordinator: reach probe time must be at least 0 s, got -1" 2 ${coord_cli} --reach-probe -1 --lcm-url memq://)
 grtc_cli_test(coordinator_bad_source --stderr "^grtc-coordinator: .*source" 2 ${coord_cli} --source nope --lcm-url memq://)
 grtc_cli_test(coordinator_no_system 4 ${coord_cli} --lcm-url memq:// --wait 0.5 --log-dir ${GRTC_CLI_OUT})
 grtc_cli_test(coordinator_bad_clearance --stderr "^grtc-coordinator: shelf clearance must be in \\[0, 0.05\\] m, got 0.2" 2 ${coord_cli} --shelf-clearance 0.2 --lcm-url memq://)

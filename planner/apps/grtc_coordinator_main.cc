@@ -127,8 +127,7 @@ int main(int argc, char** argv) {
   app.add_option("--seed", c.session.seed, "session seed (each subproblem derives its own)")->capture_default_str();
   app.add_option("--reach-probe", c.reach_probe_s,
                  "reach probes between actions: first budget, s (0: none; default 3 for the heuristic and "
-                 "scripted sources, none for console and none)")
-      ->check(CLI::NonNegativeNumber);
+                 "scripted sources, none for console and none)");
   app.add_option("--race", c.race, "workers raced on each subproblem, with different seeds")->capture_default_str();
   app.add_option("--min-workers", c.min_workers, "wait for this many workers before starting")->capture_default_str();
   app.add_option("--worker-timeout", c.worker_timeout_s, "seconds without a heartbeat before a worker's request moves")

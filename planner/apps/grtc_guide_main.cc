@@ -111,8 +111,7 @@ int main(int argc, char** argv) {
   app.add_option("--seed", opt.seed, "session seed")->capture_default_str();
   app.add_option("--reach-probe", opt.reach_probe_s,
                  "reach probes between actions: first budget, seconds (doubles on an unchanged state; 0: none)")
-      ->capture_default_str()
-      ->check(CLI::NonNegativeNumber);
+      ->capture_default_str();
   app.add_flag("--json", opt.json, "one JSON object with the outcome on stdout");
   app.add_option("--plan-out", opt.plan_out, "write the executed plan here (docs/plan_format.md)");
   app.add_option("--actions-out", opt.actions_out,

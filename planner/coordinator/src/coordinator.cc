@@ -62,7 +62,16 @@ void validate(const CoordinatorConfig& c) {
   if (c.executor != "sim" && c.executor != "bridge")
     throw InputError(fmt::format("--executor: '{}' is neither 'sim' nor 'bridge'", c.executor));
   requirePositive(c.status_rate_hz, "status rate");
-  planner::validate(c.session);
+  planner::validate(sessionConfig(c));
+}
+
+planner::GuidedConfig sessionConfig(const CoordinatorConfig& c) {
+  planner::GuidedConfig s = c.session;
+  if (c.reach_probe_s)
+    s.reach_probe_s = *c.reach_probe_s;
+  else if (c.source == "console" || c.source == "none")
+    s.reach_probe_s = 0;
+  return s;
 }
 
 // Everything the LCM handlers learn, shared with the session thread.
@@ -757,10 +766,7 @@ Coordinator::Coordinator(msg::Bus& bus, CoordinatorConfig config) : impl_(std::m
   Impl& c = *impl_;
   validate(c.config);
   if (c.config.executor == "bridge") c.config.pipeline_execution = false;  // plan from what the robot saw
-  if (c.config.reach_probe_s)
-    c.config.session.reach_probe_s = *c.config.reach_probe_s;
-  else if (c.config.source == "console" || c.config.source == "none")
-    c.config.session.reach_probe_s = 0;
+  c.config.session = sessionConfig(c.config);
   c.session_id = c.config.session_id.empty() ? generatedSessionId() : c.config.session_id;
   if (c.config.source == "console")
     c.source = std::make_unique<ConsoleSource>(c, c.config.session.seed);

@@ -48,8 +48,13 @@ struct CoordinatorConfig {
   bool verbose = true;               ///< one stderr line per dispatch/result/execution
 };
 
-/// Validates the configuration (InputError naming the field).
+/// Validates the configuration (InputError naming the field), the session's
+/// settings as sessionConfig() resolves them included.
 void validate(const CoordinatorConfig& config);
+
+/// The session's settings with the coordinator's choices applied (reach
+/// probes by source).
+planner::GuidedConfig sessionConfig(const CoordinatorConfig& config);
 
 class Coordinator {
  public:
