@@ -11,6 +11,7 @@ add_library(grtc_planner
   src/action_source_factory.cc
   src/push_problem.cc
   src/subproblem.cc
+  src/background_reach.cc
   src/guided_session.cc
   src/session_report.cc
   src/plan.cc

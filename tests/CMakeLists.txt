@@ -80,6 +80,8 @@ grtc_cli_test(bench_not_a_scene --stderr "^grtc-bench: scene .*: invalid MJCF" 2
 
 grtc_test(guided_tests planner/guided_session_test.cc)
 target_link_libraries(guided_tests PRIVATE grtc_planner)
+grtc_test(background_reach_tests planner/background_reach_test.cc)
+target_link_libraries(background_reach_tests PRIVATE grtc_planner)
 
 # The experiment harness (grtc-bench run / report): the library in-process,
 # its child processes through the real grtc-bench binary.

@@ -128,6 +128,10 @@ int main(int argc, char** argv) {
   app.add_option("--reach-probe", c.reach_probe_s,
                  "reach probes between actions: first budget, s (0: none; default 3 for the heuristic and "
                  "scripted sources, none for console and none)");
+  bool interleave = false;
+  app.add_flag("--interleave-reach", interleave,
+               "reach probes between the actions even with two workers or more (default: a worker of its own "
+               "plans the reach beside the actions)");
   app.add_option("--race", c.race, "workers raced on each subproblem, with different seeds")->capture_default_str();
   app.add_option("--min-workers", c.min_workers, "wait for this many workers before starting")->capture_default_str();
   app.add_option("--worker-timeout", c.worker_timeout_s, "seconds without a heartbeat before a worker's request moves")
@@ -149,6 +153,7 @@ int main(int argc, char** argv) {
                          grasp_margin.value_or(defaults.grasp_depth_margin_m),
                          grasp_lateral_margin.value_or(defaults.grasp_lateral_margin_m)};
     c.session.try_direct = !no_direct;
+    c.reach_beside = !interleave;
     for (const std::string& phase : sample_only) {
       const auto kind = planner::parseSubproblemKind(phase);
       if (!kind) throw CLI::ValidationError("--sample-only", "unknown phase '" + phase + "' (approach, push, reach)");

@@ -11,6 +11,7 @@
 #include "grtc/common/errors.h"
 #include "grtc/common/tool_main.h"
 #include "grtc/planner/action_source_factory.h"
+#include "grtc/planner/background_reach.h"
 #include "grtc/planner/guided_session.h"
 #include "grtc/planner/scripted_source.h"
 #include "grtc/planner/session_report.h"
@@ -27,6 +28,7 @@ struct Options {
   double push_time_limit_s = 10.0;
   unsigned seed = 1;
   double reach_probe_s = planner::GuidedConfig{}.reach_probe_s;
+  bool background_reach = false;
   bool json = false;
   std::string plan_out;
   std::string actions_out;
@@ -38,6 +40,7 @@ nlohmann::json toJson(const planner::SessionResult& r, const Options& opt) {
             {"source", opt.source},
             {"planner", opt.planner},
             {"seed", opt.seed},
+            {"background_reach", opt.background_reach},
             {"time_limit_s", opt.time_limit_s},
             {"push_time_limit_s", opt.push_time_limit_s}});
   return j;
@@ -69,7 +72,13 @@ int run(const Options& opt) {
   };
   sim::World world(scene);
   const sim::Snapshot start = world.snapshot();
-  const planner::SessionResult r = planner::runGuidedSession(scene, start, *source, config, progress);
+  // A spare core plans the reach beside the actions (not reproducible to
+  // the bit: which of two threads finds a plan first depends on timing).
+  planner::LocalSolver background_solver(scene);
+  planner::ThreadedBackgroundReach background(background_solver);
+  planner::SessionBackends backends;
+  if (opt.background_reach) backends.background_reach = &background;
+  const planner::SessionResult r = planner::runGuidedSession(scene, start, *source, config, progress, backends);
   if (tty) fmt::print(stderr, "\n");
 
   if (!opt.plan_out.empty()) planner::writeExecutedPlan(opt.plan_out, scene, start, r, "guided:" + opt.source, opt.seed);
@@ -112,6 +121,9 @@ int main(int argc, char** argv) {
   app.add_option("--reach-probe", opt.reach_probe_s,
                  "reach probes between actions: first budget, seconds (doubles on an unchanged state; 0: none)")
       ->capture_default_str();
+  app.add_flag("--background-reach", opt.background_reach,
+               "plan the reach on a thread of its own beside the actions instead of probes between them "
+               "(for a spare core; timing decides which plan wins, so runs are not bit-reproducible)");
   app.add_flag("--json", opt.json, "one JSON object with the outcome on stdout");
   app.add_option("--plan-out", opt.plan_out, "write the executed plan here (docs/plan_format.md)");
   app.add_option("--actions-out", opt.actions_out,

@@ -5,8 +5,10 @@
 #include <chrono>
 #include <cmath>
 #include <optional>
+#include <thread>
 
 #include "grtc/common/errors.h"
+#include "grtc/planner/background_reach.h"
 #include "grtc/planner/push_problem.h"
 
 namespace grtc::planner {
@@ -38,6 +40,7 @@ class Session {
       : scene_(scene), world_(scene, planningLimits(config)), source_(source), config_(config), progress_(progress),
         local_solver_(scene), solver_(backends.solver ? *backends.solver : local_solver_),
         executor_(backends.executor ? *backends.executor : predicted_), should_stop_(backends.should_stop),
+        background_(config.reach_probe_s > 0 && !config.stop_before_reach ? backends.background_reach : nullptr),
         t0_(backends.started.value_or(Clock::now())) {
     world_.restore(start);
     result_.final_state = start;
@@ -50,7 +53,7 @@ class Session {
       if (stopped()) return finish("cancelled");
       if (remaining() <= 0) return finish("out_of_time");
       if (result_.proposed_actions >= config_.max_actions) return finish("max_actions");
-      if (std::optional<SessionResult> done = probeReach(index)) return *done;
+      if (std::optional<SessionResult> done = reachBeside(index)) return *done;
       if (remaining() <= 0) return finish("out_of_time");
       report("guidance", index, "", 0, 0);
       const auto t_guidance = Clock::now();
@@ -58,7 +61,10 @@ class Session {
       const std::optional<HighLevelAction> action = source_.next(world_, history);
       const double guidance_s = secondsSince(t_guidance);
       result_.guidance_time_s += guidance_s;
+      if (!action && !stopped() && remaining() > 0)
+        if (std::optional<SessionResult> done = awaitBackground(index)) return *done;
       if (!action) return finish(stopped() ? "cancelled" : remaining() <= 0 ? "out_of_time" : "source_exhausted");
+      if (backgroundReady()) continue;  // a reach was found while the source thought: taken above
       if (action->isReach()) {
         result_.reached_reach_action = true;
         if (config_.stop_before_reach) return finish("");
@@ -140,7 +146,8 @@ class Session {
     c.bounds = bounds;
     c.goal_bias = goal_bias;
     c.try_direct = config_.try_direct;
-    c.should_stop = should_stop_;
+    // The subproblem being planned gives way to a reach found beside it.
+    c.should_stop = [this] { return stopped() || backgroundReady(); };
     if (progress_)
       c.on_progress = [this, phase, index, action, time_limit_s](const PlanningProgress& p) {
         report(phase, index, action, p.elapsed_s, time_limit_s);
@@ -174,7 +181,7 @@ class Session {
     record.approach_s = approach.planning_time_s;
     result_.action_planning_time_s += approach.planning_time_s;
     if (!approach.success) {
-      out.failed_phase = "approach", out.reason = approach.failure_reason;
+      out.failed_phase = "approach", out.reason = failureOf(approach);
       return out;
     }
     // The push starts from the approach state re-simulated, never from
@@ -189,13 +196,19 @@ class Session {
     record.push_s = push.planning_time_s;
     result_.action_planning_time_s += push.planning_time_s;
     if (!push.success) {
-      out.failed_phase = "push", out.reason = push.failure_reason;
+      out.failed_phase = "push", out.reason = failureOf(push);
       return out;
     }
     // Execute both, and the retreat, as one plan. No third simulation: each
     // plan was verified by re-simulation, the push from the approach's
     // re-simulated end state, and snapshots make the chain bit-exact, so the
     // push's end state is the prediction.
+    // A push cannot be undone: the reach from this state gets its time first.
+    waitForBackground(index);
+    if (backgroundReady()) {  // a reach from this very state: no need to push
+      out.failed_phase = "push", out.reason = "preempted_by_reach";
+      return out;
+    }
     Plan all = approach.plan;
     append(all, push.plan);
     sim::Snapshot predicted = push.resim.final_state;
@@ -256,6 +269,70 @@ class Session {
     return false;
   }
 
+  // A subproblem cancelled because a reach was found beside it says so.
+  std::string failureOf(const PlanResult& r) const {
+    return r.failure_reason == "cancelled" && backgroundReady() ? "preempted_by_reach" : r.failure_reason;
+  }
+
+  // The reach beside the actions: on capacity of its own when the backends
+  // have it (BackgroundReach), else probes interleaved with the actions.
+  std::optional<SessionResult> reachBeside(int index) {
+    if (!background_ || !background_->available()) return probeReach(index);
+    if (std::optional<SessionResult> done = takeBackground()) return done;
+    if (result_.final_state != background_state_) {
+      // The latest verified state is new: plan the reach from it, with all
+      // the time left, a seed of its own per start.
+      background_state_ = result_.final_state;
+      ++result_.background_reaches;
+      Subproblem sub = subproblem(SubproblemKind::kReach, index, HighLevelAction::reach(), background_state_,
+                                  remaining());
+      sub.config.seed = subproblemSeed(config_.seed, index, SubproblemKind::kReach) * 2246822519u +
+                        static_cast<unsigned>(result_.background_reaches);
+      sub.config.should_stop = should_stop_;
+      sub.config.on_progress = nullptr;
+      background_->start(sub);
+      background_started_ = Clock::now();
+    }
+    return std::nullopt;
+  }
+
+  bool backgroundReady() const { return background_ && background_->ready(); }
+
+  // Before a push leaves the current state for good, the reach planned
+  // beside it has had at least reach_probe_s on it (what a probe would have
+  // had), overlapping with the push's own planning.
+  void waitForBackground(int index) {
+    if (!background_ || background_state_ != result_.final_state) return;
+    const double guard = config_.reach_probe_s;
+    for (;;) {
+      const double waited = secondsSince(background_started_);
+      if (backgroundReady() || stopped() || remaining() <= 0 || waited >= guard) return;
+      report("reach", index, "reach (beside the actions)", waited, guard);
+      std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    }
+  }
+
+  // The source has nothing more: what is left is the reach alone, beside
+  // or not, with the time left.
+  std::optional<SessionResult> awaitBackground(int index) {
+    if (!background_ || background_state_ != result_.final_state) return std::nullopt;
+    while (!backgroundReady() && !stopped() && remaining() > 0) {
+      report("reach", index, "reach (beside the actions)", secondsSince(background_started_), remaining());
+      std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    }
+    return takeBackground();
+  }
+
+  // A background plan from the state the session is in, executed as any
+  // reach; one from a state since left is dropped.
+  std::optional<SessionResult> takeBackground() {
+    if (!backgroundReady()) return std::nullopt;
+    std::optional<BackgroundPlan> found = background_->take();
+    background_state_.clear();  // taken: the next call plans again
+    if (!found || found->start != result_.final_state) return std::nullopt;
+    return executeReach(found->result, Origin::kBackground);
+  }
+
   // A reach planned from the latest verified state between actions
   // (GuidedConfig::reach_probe_s): the session's result when it succeeded or
   // ended the session, nothing otherwise.
@@ -302,9 +379,19 @@ class Session {
     const PlanResult r = solver_.solve(sub);
     result_.reach_time_s += r.planning_time_s;
     if (probe) result_.reach_probe_time_s += r.planning_time_s;
+    if (!r.success && backgroundReady()) return takeBackground();  // found beside this one
     if (!r.success && bounded) return std::nullopt;
     if (!r.success) return finish("reach:" + r.failure_reason);
-    result_.reached_by_probe = probe;
+    return executeReach(r, probe ? Origin::kProbe : Origin::kSource);
+  }
+
+  enum class Origin { kSource, kProbe, kBackground };
+
+  // Executes a verified reach plan from the session's state: the session's
+  // result, or nothing when a failed execution leaves time to re-plan.
+  std::optional<SessionResult> executeReach(const PlanResult& r, Origin origin) {
+    result_.reached_by_probe = origin == Origin::kProbe;
+    result_.reached_by_background = origin == Origin::kBackground;
     // Executors may run plans in the background: the goal counts once the
     // last execution is confirmed, and only if the world the executor
     // reports has it in the gripper (a robot's can differ from the plan's).
@@ -333,6 +420,10 @@ class Session {
   }
 
   SessionResult finish(const std::string& reason) {
+    if (background_) {
+      background_->stop();
+      result_.background_reach_time_s = background_->planningTime();
+    }
     if (reason.rfind("reach:execute:", 0) != 0) settle();  // end in the state the world is really in
     result_.failure_reason = reason;
     result_.filtered_proposals = source_.filteredProposals();
@@ -350,6 +441,9 @@ class Session {
   SubproblemSolver& solver_;
   PlanExecutor& executor_;
   std::function<bool()> should_stop_;
+  BackgroundReach* background_;   ///< null: reach probes interleave instead
+  sim::Snapshot background_state_;  ///< the state the background reach plans from
+  Clock::time_point background_started_;
   std::string last_execution_failure_;
   std::string terminal_failure_;  ///< the violation a failed execution left the world in
   int current_index_ = 0;

@@ -159,7 +159,7 @@ PlanResult planRtc(const std::shared_ptr<const sim::Scene>& scene, const sim::Sn
     const std::vector<BasePath> paths = goal.direct_paths(world);
     for (const WorldGoalTest* stop : stops) {
       for (const BasePath& path : paths) {
-        if (elapsed() >= config.time_limit_s) break;
+        if (elapsed() >= config.time_limit_s || (config.should_stop && config.should_stop())) break;
         Plan plan = drivePath(world, start, path, config.bounds, config.control_duration_s, *stop,
                               goal.direct_stops_at_goal);
         if (plan.controls.empty()) continue;

@@ -28,6 +28,9 @@ nlohmann::json sessionJson(const SessionResult& r) {
           {"reach_probes", r.reach_probes},
           {"reach_probe_time_s", r.reach_probe_time_s},
           {"reached_by_probe", r.reached_by_probe},
+          {"background_reaches", r.background_reaches},
+          {"background_reach_time_s", r.background_reach_time_s},
+          {"reached_by_background", r.reached_by_background},
           {"filtered_proposals", r.filtered_proposals},
           {"proposed_actions", r.proposed_actions},
           {"successful_actions", r.successful_actions},
@@ -47,7 +50,13 @@ std::string sessionText(const SessionResult& r) {
                      "{} probes), {} of {} actions succeeded{}",
                      r.success ? "success" : "no plan (" + r.failure_reason + ")", r.total_time_s, r.guidance_time_s,
                      r.action_planning_time_s, r.reach_time_s, r.reach_probe_time_s, r.reach_probes,
-                     r.successful_actions, r.proposed_actions, r.reached_by_probe ? " (reached by a probe)" : "");
+                     r.successful_actions, r.proposed_actions,
+                     r.reached_by_probe        ? " (reached by a probe)"
+                     : r.reached_by_background ? " (reached by the reach planned beside the actions)"
+                                               : "");
+  if (r.background_reaches > 0)
+    out += fmt::format("\n  beside the actions: {} reaches started, {:.1f} s of planning", r.background_reaches,
+                       r.background_reach_time_s);
   return out;
 }
 

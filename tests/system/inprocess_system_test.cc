@@ -1,12 +1,14 @@
 // The whole distributed system in one process (system/inprocess_system.h).
 // Checks that the distributed session finds
 // the library's plans, races on both workers, and takes console actions once.
+#include <fmt/format.h>
 #include <gtest/gtest.h>
 #include <unistd.h>
 
 #include <chrono>
 #include <cstring>
 #include <filesystem>
+#include <fstream>
 #include <functional>
 #include <memory>
 #include <set>
@@ -93,6 +95,7 @@ class InProcessSystemTest : public test::InProcessSystem {
 void InProcessSystemTest::expectSameSessionAsLibrary(const planner::GuidedConfig& session, const std::string& id) {
   auto config = coordinatorConfig(kScript, id);
   config.session = session;
+  config.reach_beside = false;  // probes interleaved, as the library's session does them
   startCoordinator(config);
   ASSERT_TRUE(runSession(45)) << "the session did not finish";
   const planner::SessionResult distributed = coordinator_->result();
@@ -169,6 +172,40 @@ TEST_F(InProcessSystemTest, RaceTwoUsesBothWorkers) {
   EXPECT_EQ(report.outcome.state, "succeeded");
   EXPECT_EQ(report.outcome.session_id, "inproc-race");
   EXPECT_EQ(report.malformed + report.invalid, 0);
+}
+
+// (b2) With two workers a worker of its own plans the reach beside the
+// actions: the source below never asks to reach; its one push opens the
+// straight reach, and the reach planned beside the actions from the state
+// after it ends the session. The first reach goes out before the first
+// approach, to the other worker: both are planned at once.
+TEST_F(InProcessSystemTest, ReachPlannedBesideTheActionsOnASpareWorker) {
+  const fs::path script = dir_ / "push_only.jsonl";
+  std::ofstream(script) << fmt::format("{{\"action\":\"push\",\"object\":\"{}\",\"x\":{},\"y\":{}}}\n",
+                                       kPushObject, kPushX, kPushY);
+  startCoordinator(coordinatorConfig("scripted:" + script.string(), "inproc-beside"));
+  ASSERT_TRUE(runSession(45)) << "the session did not finish";
+  const planner::SessionResult r = coordinator_->result();
+  ASSERT_TRUE(r.success) << r.failure_reason;
+  EXPECT_TRUE(r.reached_by_background);
+  EXPECT_FALSE(r.reached_by_probe);
+  EXPECT_EQ(r.reach_probes, 0);
+  EXPECT_GE(r.background_reaches, 2);  // from the start state, then from the state after the push
+  EXPECT_EQ(r.successful_actions, 1);
+  expectGoalGraspedOnServer();
+
+  const replay::ReplayReport report = replay::replayLog(coordinator_->logPath());
+  const replay::RecordedRequest* first_reach = nullptr;
+  const replay::RecordedRequest* first_approach = nullptr;
+  for (const replay::RecordedRequest& rr : report.requests) {
+    if (rr.request.kind == grtc_msgs::plan_request_t::KIND_REACH && !first_reach) first_reach = &rr;
+    if (rr.request.kind == grtc_msgs::plan_request_t::KIND_APPROACH && !first_approach) first_approach = &rr;
+  }
+  ASSERT_TRUE(first_reach && first_approach) << report.requests.size() << " requests";
+  EXPECT_LE(first_reach->t_s, first_approach->t_s);
+  EXPECT_NE(first_reach->request.worker_id, first_approach->request.worker_id);
+  EXPECT_TRUE(first_reach->cancelled) << "the reach from the start state was not cancelled when the push moved on";
+  EXPECT_EQ(report.outcome.state, "succeeded");
 }
 
 // (c) Actions from the console channel, each sent twice: the repeat of an

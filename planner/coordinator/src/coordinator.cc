@@ -21,6 +21,7 @@
 #include "grtc/messaging/convert.h"
 #include "grtc/messaging/session_log.h"
 #include "grtc/planner/action_source_factory.h"
+#include "grtc/planner/background_reach.h"
 #include "grtc_msgs/bridge_status_t.hpp"
 
 namespace grtc::coordinator {
@@ -392,7 +393,10 @@ class Verifier {
 
 class RemoteSolver : public planner::SubproblemSolver {
  public:
-  RemoteSolver(Coordinator::Impl& c, Verifier& verifier) : c_(c), verifier_(verifier) {}
+  /// `beside`: the solver of the reach planned beside the actions; the
+  /// operator's cancel and the push/reach worker alternation are not its.
+  RemoteSolver(Coordinator::Impl& c, Verifier& verifier, bool beside = false)
+      : c_(c), verifier_(verifier), beside_(beside) {}
 
   planner::PlanResult solve(const planner::Subproblem& sub) override {
     const Clock::time_point t0 = Clock::now();
@@ -415,7 +419,8 @@ class RemoteSolver : public planner::SubproblemSolver {
     // Seeds: the first attempt uses the subproblem's own seed, so one worker
     // finds exactly the plan the in-process session would.
     std::deque<unsigned> seeds;
-    for (int k = 0; k < c_.config.race; ++k) seeds.push_back(sub.config.seed + static_cast<unsigned>(k) * 1000003u);
+    const int race = beside_ ? 1 : c_.config.race;  // beside the actions: one worker, the others plan them
+    for (int k = 0; k < race; ++k) seeds.push_back(sub.config.seed + static_cast<unsigned>(k) * 1000003u);
     const double budget = sub.config.time_limit_s;
     const double grace = 3.0;  // messaging and a worker's last propagation after its time limit
 
@@ -424,9 +429,10 @@ class RemoteSolver : public planner::SubproblemSolver {
     std::string last_failure;
     planner::PlanResult out;
     std::unique_lock<std::mutex> lock(c_.mutex);
-    c_.cancel_action = false;  // a cancel sent before this subproblem is not for it
+    if (!beside_) c_.cancel_action = false;  // a cancel sent before this subproblem is not for it
     for (;;) {
-      if (c_.stop_requested || c_.cancel_action) return finishAll(attempts, lock, "cancelled", t0);
+      if (c_.stop_requested || (!beside_ && c_.cancel_action) || (sub.config.should_stop && sub.config.should_stop()))
+        return finishAll(attempts, lock, "cancelled", t0);
       const double elapsed = secondsSince(t0);
       if (elapsed > budget + grace) return finishAll(attempts, lock, last_failure.empty() ? "timeout" : last_failure, t0);
 
@@ -460,7 +466,7 @@ class RemoteSolver : public planner::SubproblemSolver {
         out.resim.final_state = std::move(reported);
         out.success = true;
         out.planning_time_s = secondsSince(t0);
-        c_.last_subproblem_workers = used;
+        if (!beside_) c_.last_subproblem_workers = used;
         for (Attempt& other : attempts)
           if (!other.done) {
             other.done = true;
@@ -508,8 +514,9 @@ class RemoteSolver : public planner::SubproblemSolver {
           a.last_sent = Clock::now();
           c_.assigned.insert(worker);
           used.push_back(worker);
-          c_.note(fmt::format("{} -> {} ({} seed {}, {:.1f} s)", id, worker,
-                              planner::plannerName(attempt.config.planner), attempt.config.seed, left));
+          c_.note(fmt::format("{} -> {} ({} seed {}, {:.1f} s{})", id, worker,
+                              planner::plannerName(attempt.config.planner), attempt.config.seed, left,
+                              beside_ ? ", beside the actions" : ""));
           publishRequest(a.request, sub);
           attempts.push_back(std::move(a));
         }
@@ -571,6 +578,7 @@ class RemoteSolver : public planner::SubproblemSolver {
 
   Coordinator::Impl& c_;
   Verifier& verifier_;
+  const bool beside_;
 };
 
 // ---- execution on the state server ----
@@ -834,7 +842,15 @@ void Coordinator::tick() {
         Verifier verifier(scene);
         RemoteSolver solver(c, verifier);
         RemoteExecutor executor(c, verifier);
+        // With two workers or more, one keeps planning the reach from the
+        // latest state while the others plan the actions (issue 12 §3).
+        RemoteSolver beside_solver(c, verifier, true);
+        planner::ThreadedBackgroundReach beside(beside_solver, [&c] {
+          std::lock_guard<std::mutex> lock(c.mutex);
+          return c.aliveWorkers() >= 2;
+        });
         planner::SessionBackends backends{&solver, &executor, [&c] { return c.stop_requested.load(); }};
+        if (c.config.reach_beside) backends.background_reach = &beside;
         backends.started = c.session_t0;  // one clock for the session and the console source's wait
         Clock::time_point last_line = Clock::now();
         auto on_progress = [&c, &last_line](const planner::SessionProgress& p) {

@@ -26,6 +26,8 @@
 
 namespace grtc::planner {
 
+class BackgroundReach;
+
 struct GuidedConfig {
   double overall_time_s = 300.0;   ///< T_overall: guidance + action planning + reach
   double pushing_time_s = 10.0;    ///< T_pushing: approach + push of one action
@@ -117,6 +119,9 @@ struct SessionResult {
   int reach_probes = 0;                 ///< reach probes planned (GuidedConfig::reach_probe_s)
   double reach_probe_time_s = 0.0;      ///< their planning time (also in reach_time_s)
   bool reached_by_probe = false;        ///< the verified reach came from a probe
+  int background_reaches = 0;           ///< reaches started beside the actions (SessionBackends::background_reach)
+  double background_reach_time_s = 0.0; ///< their planning time (not in reach_time_s: it ran beside)
+  bool reached_by_background = false;   ///< the verified reach came from the background
   long long filtered_proposals = 0;     ///< ActionSource::filteredProposals() at the end
   Plan executed;                        ///< every executed control, in order
   sim::Snapshot final_state;            ///< the state the session ended in
@@ -142,6 +147,12 @@ struct SessionBackends {
   /// called). A coordinator passes the instant it started the session, so
   /// that its own waits for the operator end exactly when the session does.
   std::optional<std::chrono::steady_clock::time_point> started = std::nullopt;
+  /// Optional: plans the reach from the latest verified state on capacity
+  /// of its own while the session plans and executes actions (a spare
+  /// worker); when set and available() it replaces the interleaved reach
+  /// probes. Used only where probes would be (reach_probe_s > 0, not
+  /// stop_before_reach).
+  BackgroundReach* background_reach = nullptr;
 };
 
 /// Throws InputError naming the first bad setting (what needs no scene).

@@ -45,6 +45,10 @@ struct CoordinatorConfig {
   /// (a probe runs before the prompt and would hold the operator) and "none"
   /// (the baseline reaches at once).
   std::optional<double> reach_probe_s;
+  /// With two workers or more, the reach probes run beside the actions on a
+  /// worker of their own (planner::BackgroundReach) instead of between them;
+  /// with one, they interleave.
+  bool reach_beside = true;
   bool verbose = true;               ///< one stderr line per dispatch/result/execution
 };
 
