@@ -17,6 +17,7 @@
 
 #include "approaches.h"
 #include "grtc/common/errors.h"
+#include "grtc/planner/background_reach.h"
 #include "grtc/planner/guided_session.h"
 #include "grtc/planner/scripted_source.h"
 #include "grtc/planner/straight_line_heuristic.h"
@@ -50,11 +51,17 @@ RunOutcome outcomeOf(const planner::SessionResult& r) {
                {"reach_probes", r.reach_probes},
                {"reach_probe_time_s", r.reach_probe_time_s},
                {"reached_by_probe", r.reached_by_probe},
+               {"background_reaches", r.background_reaches},
+               {"background_reach_time_s", r.background_reach_time_s},
+               {"reached_by_background", r.reached_by_background},
                {"filtered_proposals", r.filtered_proposals}};
   return out;
 }
 
-RunOutcome runHeuristic(planner::HeuristicVariant variant, const RunSpec& spec, bool reach_probes) {
+/// How a heuristic session plans the reach besides the source's "reach".
+enum class ReachBeside { kNone, kProbes, kThread };
+
+RunOutcome runHeuristic(planner::HeuristicVariant variant, const RunSpec& spec, ReachBeside beside) {
   auto scene = sim::Scene::loadFile(spec.scene_file);
   sim::World world(scene);
   planner::HeuristicConfig hc;
@@ -62,8 +69,12 @@ RunOutcome runHeuristic(planner::HeuristicVariant variant, const RunSpec& spec, 
   planner::StraightLineHeuristic source(hc, spec.seed);
   planner::GuidedConfig config = guidedConfig(spec);
   config.try_direct = variant == planner::HeuristicVariant::kImproved;
-  if (!reach_probes) config.reach_probe_s = 0;
-  return outcomeOf(planner::runGuidedSession(scene, world.snapshot(), source, config));
+  if (beside == ReachBeside::kNone) config.reach_probe_s = 0;
+  planner::LocalSolver solver(scene);
+  planner::ThreadedBackgroundReach thread(solver);
+  planner::SessionBackends backends;
+  if (beside == ReachBeside::kThread) backends.background_reach = &thread;
+  return outcomeOf(planner::runGuidedSession(scene, world.snapshot(), source, config, {}, backends));
 }
 
 std::string scriptFor(const std::string& dir, const std::string& scene_file) {
@@ -149,21 +160,33 @@ RunOutcome runScripted(const RunSpec& spec) {
   return out;
 }
 
+ApproachRunner heuristicRun(planner::HeuristicVariant variant, ReachBeside beside) {
+  return [variant, beside](const RunSpec& s) { return runHeuristic(variant, s, beside); };
+}
+
 }  // namespace
 
 void registerGuidedApproaches() {
+  using planner::HeuristicVariant;
   registerApproach("grtc-heuristic",
                    "Guided-RTC with the improved straight-line heuristic, straight-path attempts and reach probes",
-                   [](const RunSpec& s) { return runHeuristic(planner::HeuristicVariant::kImproved, s, true); });
+                   heuristicRun(HeuristicVariant::kImproved, ReachBeside::kProbes));
   ApproachInfo noprobe;
   noprobe.name = "grtc-heuristic-noprobe";
   noprobe.description = "grtc-heuristic without reach probes (what they add)";
-  noprobe.run = [](const RunSpec& s) { return runHeuristic(planner::HeuristicVariant::kImproved, s, false); };
+  noprobe.run = heuristicRun(HeuristicVariant::kImproved, ReachBeside::kNone);
   noprobe.ablation = true;
   registerApproach(std::move(noprobe));
+  // Two threads per run: compare with grtc-heuristic at --jobs of half the cores.
+  ApproachInfo beside;
+  beside.name = "grtc-heuristic-beside";
+  beside.description = "grtc-heuristic with the reach planned on a thread beside the actions (2 cores per run)";
+  beside.run = heuristicRun(HeuristicVariant::kImproved, ReachBeside::kThread);
+  beside.ablation = true;
+  registerApproach(std::move(beside));
   // The paper's algorithm as published: no probes.
   registerApproach("grtc-heuristic-paper", "Guided-RTC with the paper's straight-line heuristic and planning",
-                   [](const RunSpec& s) { return runHeuristic(planner::HeuristicVariant::kPaper, s, false); });
+                   heuristicRun(HeuristicVariant::kPaper, ReachBeside::kNone));
   registerApproach({"grtc-scripted", "Guided-RTC replaying DIR/<scene>.jsonl once per scene, then the reach",
                     runScripted, /*argument=*/"DIR", /*check=*/checkScriptDir});
 }

@@ -131,6 +131,8 @@ grtc_cli_test(guide_missing_scene --stderr "^grtc-guide: scene /nonexistent.xml:
   ${guide_cli} --scene /nonexistent.xml --source heuristic)
 grtc_cli_test(guide_reaches_easy 0
   ${guide_cli} --scene ${easy} --source heuristic --time-limit 60)
+grtc_cli_test(guide_reaches_easy_beside 0
+  ${guide_cli} --scene ${easy} --source heuristic --time-limit 60 --background-reach)
 
 # The planning worker on an in-process memq bus (planner/worker).
 grtc_test(worker_tests planner/worker_test.cc)
