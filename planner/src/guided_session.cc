@@ -277,6 +277,10 @@ class Session {
   // The reach beside the actions: on capacity of its own when the backends
   // have it (BackgroundReach), else probes interleaved with the actions.
   std::optional<SessionResult> reachBeside(int index) {
+    if (background_ && !background_->available() && !background_state_.empty()) {
+      background_->stop();  // no capacity any more (a worker gone): probes until there is
+      background_state_.clear();
+    }
     if (!background_ || !background_->available()) return probeReach(index);
     if (std::optional<SessionResult> done = takeBackground()) return done;
     if (result_.final_state != background_state_) {

@@ -433,6 +433,8 @@ class RemoteSolver : public planner::SubproblemSolver {
     for (;;) {
       if (c_.stop_requested || (!beside_ && c_.cancel_action) || (sub.config.should_stop && sub.config.should_stop()))
         return finishAll(attempts, lock, "cancelled", t0);
+      // Beside the actions only while another worker is left for them.
+      if (beside_ && c_.aliveWorkers() < 2) return finishAll(attempts, lock, "no_spare_worker", t0);
       const double elapsed = secondsSince(t0);
       if (elapsed > budget + grace) return finishAll(attempts, lock, last_failure.empty() ? "timeout" : last_failure, t0);
 
