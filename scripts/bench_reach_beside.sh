@@ -11,7 +11,8 @@
 #               workers (the baseline a session must never be below)
 #   scripts/bench_reach_beside.sh [--scenes DIR] [--seeds N] [--variants a,b] [--port P] [--out DIR]
 # Prints one line per session and a summary per variant; one JSON line per
-# session goes to OUT/sessions.jsonl (default results/reach_beside).
+# session goes to OUT/sessions.jsonl (default results/reach_beside), session
+# logs and coordinator output to OUT/logs.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 BIN=${GRTC_BUILD_DIR:-build}
@@ -37,7 +38,7 @@ for v in "${variants[@]}"; do
 done
 export LCM_DEFAULT_URL="udpm://239.255.76.91:$PORT?ttl=0"
 scripts/multicast_route.sh
-mkdir -p "$OUT"
+mkdir -p "$OUT/logs"
 WORK=$(mktemp -d)
 trap 'rm -rf "$WORK"' EXIT
 field() { sed -E "s/.*\"$1\":([-0-9.e+]+|true|false).*/\1/" <<<"$2"; }
@@ -59,7 +60,8 @@ run_session() {  # variant scene seed -> the coordinator's JSON line
   local w2=$!
   # shellcheck disable=SC2046
   "$BIN"/planner/grtc-coordinator $(flags_of "$1") --seed "$3" --min-workers 2 --time-limit 60 \
-    --push-time-limit 10 --log-dir "$WORK" --json 2>/dev/null || true
+    --push-time-limit 10 --log-dir "$OUT/logs" --session-id "$1-$(basename "$2" .xml)-s$3" --json \
+    2>"$OUT/logs/$1-$(basename "$2" .xml)-s$3.coordinator.log" || true
   kill -TERM "$sim" "$w1" "$w2"
   wait "$sim" "$w1" "$w2" 2>/dev/null || true
 }
