@@ -1,12 +1,30 @@
 include(GoogleTest)
 
+# Labels (ctest -L): unit (in one process, a few seconds at most; `ctest -L
+# unit` is the quick check while editing), slow (in one process, many seconds
+# of planning), system (several processes, or the whole system in one).
+#
 # One gtest binary per layer; tests mirror the source tree.
+#   grtc_test(NAME SOURCES... [LABEL unit|system] [SLOW gtest-pattern...])
+# SLOW: the binary's test cases labelled slow instead (gtest filter patterns).
 function(grtc_test name)
-  add_executable(${name} ${ARGN})
+  cmake_parse_arguments(T "" "LABEL" "SLOW" ${ARGN})
+  if(NOT T_LABEL)
+    set(T_LABEL unit)
+  endif()
+  add_executable(${name} ${T_UNPARSED_ARGUMENTS})
   target_link_libraries(${name} PRIVATE grtc_test_support GTest::gtest_main)
   target_compile_definitions(${name} PRIVATE GRTC_SOURCE_DIR="${GRTC_SOURCE_DIR}")
   grtc_warnings(${name})
-  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
+  if(T_SLOW)
+    list(JOIN T_SLOW ":" slow)
+    gtest_discover_tests(${name} TEST_FILTER "-${slow}" TEST_LIST ${name}_quick DISCOVERY_TIMEOUT 60
+                         PROPERTIES TIMEOUT 300 LABELS ${T_LABEL})
+    gtest_discover_tests(${name} TEST_FILTER "${slow}" TEST_LIST ${name}_slow DISCOVERY_TIMEOUT 60
+                         PROPERTIES TIMEOUT 300 LABELS slow)
+  else()
+    gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300 LABELS ${T_LABEL})
+  endif()
 endfunction()
 
 add_library(grtc_test_support STATIC support/test_scenes.cc)
@@ -21,7 +39,8 @@ grtc_test(validity_tests simulator/validity_test.cc)
 
 grtc_test(planner_tests
   planner/rtc_planner_test.cc
-  planner/plan_test.cc)
+  planner/plan_test.cc
+  SLOW RtcPlanner.SameSeedSamePlan)
 target_link_libraries(planner_tests PRIVATE grtc_planner)
 
 grtc_test(heuristic_tests planner/heuristic_test.cc)
@@ -30,14 +49,14 @@ target_link_libraries(heuristic_tests PRIVATE grtc_planner)
 add_executable(lcmtypes_tests lcm/lcmtypes_test.cc)
 target_link_libraries(lcmtypes_tests PRIVATE grtc_lcmtypes GTest::gtest_main)
 grtc_warnings(lcmtypes_tests)
-gtest_discover_tests(lcmtypes_tests DISCOVERY_TIMEOUT 60)
+gtest_discover_tests(lcmtypes_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS unit)
 
 # Command-line behaviour of grtc-plan: exit codes and messages.
 add_test(NAME grtc_plan_bad_input
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/grtc_plan_bad_input.sh $<TARGET_FILE:grtc-plan> ${GRTC_SOURCE_DIR})
 add_test(NAME grtc_plan_easy
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/grtc_plan_easy.sh $<TARGET_FILE:grtc-plan> $<TARGET_FILE:grtc-scene> ${GRTC_SOURCE_DIR})
-set_tests_properties(grtc_plan_bad_input grtc_plan_easy PROPERTIES TIMEOUT 300)
+set_tests_properties(grtc_plan_bad_input grtc_plan_easy PROPERTIES TIMEOUT 300 LABELS unit)
 
 grtc_test(scene_tests
   simulator/scene_test.cc)
@@ -48,7 +67,7 @@ set(GRTC_CLI_OUT ${CMAKE_CURRENT_BINARY_DIR}/cli_out)
 file(MAKE_DIRECTORY ${GRTC_CLI_OUT})
 function(grtc_cli_test name)
   add_test(NAME cli_${name} COMMAND ${GRTC_EXPECT_EXIT} ${ARGN})
-  set_tests_properties(cli_${name} PROPERTIES TIMEOUT 60)
+  set_tests_properties(cli_${name} PROPERTIES TIMEOUT 60 LABELS unit)
 endfunction()
 set(scene_cli $<TARGET_FILE:grtc-scene>)
 grtc_cli_test(scene_help 0 ${scene_cli} --help)
@@ -78,9 +97,13 @@ grtc_cli_test(bench_bad_plane_cylinder --stderr "--plane-cylinder: foo not in" 2
 grtc_cli_test(bench_bad_yaw_draws --stderr "--yaw-draws" 2 ${bench_cli} physics --yaw-draws -1)
 grtc_cli_test(bench_not_a_scene --stderr "^grtc-bench: scene .*: invalid MJCF" 2 ${bench_cli} physics --scene ${CMAKE_CURRENT_SOURCE_DIR}/cli/plan_without_states.json)
 
-grtc_test(guided_tests planner/guided_session_test.cc)
+grtc_test(guided_tests planner/guided_session_test.cc
+  SLOW GuidedSession.RecordedGuidanceSolvesWhatDirectPlanningCannot
+  GuidedSession.MarginsKeepEveryExecutedStateClearAndTheGoalDeepInside GuidedSession.ScriptedPushThenReachSucceeds
+  GuidedSession.RejectedActionsAreRecordedAndTheSessionGoesOn GuidedSession.ABoundedReachAttemptThatMissesGoesBackToTheSource)
 target_link_libraries(guided_tests PRIVATE grtc_planner)
-grtc_test(background_reach_tests planner/background_reach_test.cc)
+grtc_test(background_reach_tests planner/background_reach_test.cc
+  SLOW BackgroundReach.APlanFoundBesidePreemptsTheActionBeingPlanned BackgroundReach.APushWaitsUntilTheReachBesideHadItsTime)
 target_link_libraries(background_reach_tests PRIVATE grtc_planner)
 
 # The experiment harness (grtc-bench run / report): the library in-process,
@@ -105,14 +128,14 @@ grtc_cli_test(bench_report_missing --stderr "^grtc-bench: .*results.jsonl: no su
 add_test(NAME kpiece_scene_03_solves
   COMMAND $<TARGET_FILE:grtc-plan> --scene ${GRTC_SOURCE_DIR}/scenes/bench/scene_03.xml --planner kpiece
           --seed 1 --time-limit 60)
-set_tests_properties(kpiece_scene_03_solves PROPERTIES TIMEOUT 120)
+set_tests_properties(kpiece_scene_03_solves PROPERTIES TIMEOUT 120 LABELS slow)
 # The demo's session (scripts/demo.sh: heuristic, scene_05, seed 1) must keep
 # succeeding; with one worker per subproblem the system plans exactly what
 # grtc-guide plans in-process, so this checks it without the processes.
 add_test(NAME demo_session_succeeds
   COMMAND $<TARGET_FILE:grtc-guide> --scene ${GRTC_SOURCE_DIR}/scenes/bench/scene_05.xml --source heuristic
           --seed 1 --time-limit 60 --push-time-limit 10)
-set_tests_properties(demo_session_succeeds PROPERTIES TIMEOUT 120)
+set_tests_properties(demo_session_succeeds PROPERTIES TIMEOUT 120 LABELS slow)
 
 # grtc-guide: bad input exits 2 with one line naming the problem.
 set(guide_cli $<TARGET_FILE:grtc-guide>)
@@ -184,7 +207,7 @@ set(system_port 7761)
 foreach(mode session kill-worker fuzz restart bridge)
   add_test(NAME system_${mode}
     COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/system/lcm_system_test.sh ${mode} ${CMAKE_BINARY_DIR} ${GRTC_SOURCE_DIR} ${system_port})
-  set_tests_properties(system_${mode} PROPERTIES TIMEOUT 300 RESOURCE_LOCK system_cores)
+  set_tests_properties(system_${mode} PROPERTIES TIMEOUT 300 RESOURCE_LOCK system_cores LABELS system)
   math(EXPR system_port "${system_port} + 1")
 endforeach()
 
@@ -201,11 +224,11 @@ grtc_cli_test(coordinator_bad_time_limit --stderr "^grtc-coordinator: overall ti
 
 # The whole system in one process: state server, two workers and a coordinator
 # on one shared memq:// bus, driven from the test's loop.
-grtc_test(inprocess_system_tests system/inprocess_system_test.cc)
+grtc_test(inprocess_system_tests system/inprocess_system_test.cc LABEL system)
 target_link_libraries(inprocess_system_tests PRIVATE grtc_sim_server grtc_worker grtc_coordinator grtc_replay)
 # Table I rows (grtc-replay --table) from the logs of two real console
 # sessions and a cut copy; the real grtc-replay on them.
-grtc_test(session_table_tests system/session_table_test.cc)
+grtc_test(session_table_tests system/session_table_test.cc LABEL system)
 target_link_libraries(session_table_tests PRIVATE grtc_sim_server grtc_worker grtc_coordinator grtc_replay)
 target_compile_definitions(session_table_tests PRIVATE GRTC_REPLAY_EXE="$<TARGET_FILE:grtc-replay>")
 add_dependencies(session_table_tests grtc-replay)
@@ -218,7 +241,7 @@ grtc_test(console_tests console/console_model_test.cc console/map_view_test.cc)
 target_link_libraries(console_tests PRIVATE grtc_console)
 add_test(NAME console_e2e
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/console/console_e2e.sh ${CMAKE_BINARY_DIR} ${GRTC_SOURCE_DIR} 7790)
-set_tests_properties(console_e2e PROPERTIES TIMEOUT 300 RESOURCE_LOCK system_cores)
+set_tests_properties(console_e2e PROPERTIES TIMEOUT 300 RESOURCE_LOCK system_cores LABELS system)
 set(console_cli $<TARGET_FILE:grtc-console>)
 grtc_cli_test(console_help 0 ${console_cli} --help)
 grtc_cli_test(console_bad_flag 2 ${console_cli} --no-such-flag)
@@ -266,7 +289,7 @@ add_test(NAME bridge_lcm_backend
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/system/bridge_lcm_backend_test.sh ${GRTC_SOURCE_DIR} 7850
           $<TARGET_FILE:grtc-sim> $<TARGET_FILE:grtc-worker> $<TARGET_FILE:grtc-coordinator>
           $<TARGET_FILE:grtc-bridge> $<TARGET_FILE:grtc-robot-sim>)
-set_tests_properties(bridge_lcm_backend PROPERTIES TIMEOUT 120 RESOURCE_LOCK system_cores)
+set_tests_properties(bridge_lcm_backend PROPERTIES TIMEOUT 120 RESOURCE_LOCK system_cores LABELS system)
 set(robot_sim_cli $<TARGET_FILE:grtc-robot-sim>)
 grtc_cli_test(robot_sim_help 0 ${robot_sim_cli} --help)
 grtc_cli_test(robot_sim_no_scene 2 ${robot_sim_cli} --lcm-url memq://)
