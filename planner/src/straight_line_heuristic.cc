@@ -59,6 +59,15 @@ void lineAxes(const ReachSweep& s, double& tx, double& ty) {
   ty = len > 1e-9 ? dy / len : std::sin(s.end_gripper.yaw);
 }
 
+// The base pose whose gripper reference point is `gripper` (inverse of
+// sim::gripperPoseOf).
+Pose2 basePoseOfGripper(const sim::Scene& scene, const Pose2& gripper) {
+  const Pose2& gb = scene.gripperInBase();
+  const double base_yaw = wrapAngle(gripper.yaw - gb.yaw);
+  const double c = std::cos(base_yaw), sn = std::sin(base_yaw);
+  return {gripper.x - (c * gb.x - sn * gb.y), gripper.y - (sn * gb.x + c * gb.y), base_yaw};
+}
+
 }  // namespace
 
 StraightLineHeuristic::StraightLineHeuristic(HeuristicConfig config, uint64_t seed)
@@ -77,6 +86,9 @@ StraightLineHeuristic::StraightLineHeuristic(HeuristicConfig config, uint64_t se
   require(c.target_radius_m >= 0, "target_radius_m must not be negative");
   require(c.max_approach_checks >= 1, "max_approach_checks must be at least 1");
   require(c.failed_reach_margin_step_m >= 0, "failed_reach_margin_step_m must not be negative");
+  require(c.end_depth_max_shift_m >= 0 && c.end_lateral_max_shift_m >= 0,
+          "end pose shifts must not be negative");
+  require(c.end_shift_step_m > 0 && c.end_yaw_step_rad > 0, "end pose steps must be positive");
 }
 
 std::string StraightLineHeuristic::name() const {
@@ -105,25 +117,93 @@ ReachSweep StraightLineHeuristic::sweep(const sim::World& world) const {
 }
 
 ReachSweep StraightLineHeuristic::sweepWithYaw(const sim::World& world, double final_yaw) const {
+  // The goal centre at the grasp depth straight ahead of the gripper point.
+  return sweepWithGrasp(world, final_yaw, sim::graspDepthTarget(world.scene()), 0.0);
+}
+
+ReachSweep StraightLineHeuristic::clearSweepWithYaw(const sim::World& world, double final_yaw,
+                                                    bool via_front) const {
+  const HeuristicConfig& c = config_;
+  if (c.variant != HeuristicVariant::kImproved || !c.clear_end_pose)
+    return sweepWithGrasp(world, final_yaw, sim::graspDepthTarget(world.scene()), 0.0, via_front);
+  const sim::Scene& scene = world.scene();
+  const sim::GripperGeometry& gg = scene.gripper();
+  const double r = scene.goal().footprint_radius_m;
+  const double target = sim::graspDepthTarget(scene);
+  // Inside the grasp predicate's window with a millimetre to spare.
+  const double depth_max = std::min(target + c.end_depth_max_shift_m, gg.tip_x_m - r - 1e-3);
+  const double lateral_max = std::min(c.end_lateral_max_shift_m, gg.inner_half_gap_m - r - 1e-3);
+  const double yaw = std::clamp(wrapAngle(final_yaw), -c.max_reach_yaw_rad, c.max_reach_yaw_rad);
+  const Pose2 goal = world.objectPose(scene.goalIndex());
+  sim::World& w = scratch(world);
+  const sim::Snapshot now = world.snapshot();
+  // Only the robot against the static shelf counts: contact with objects is
+  // allowed (they are what the sweep is for).
+  auto clear = [&](double depth, double lateral) {
+    const double cy = std::cos(yaw), sy = std::sin(yaw);
+    w.restore(now);
+    w.setRobotPose(basePoseOfGripper(
+        scene, {goal.x - depth * cy + lateral * sy, goal.y - depth * sy - lateral * cy, yaw}));
+    const sim::Violation v = w.checkState();
+    return v != sim::Violation::kRobotTouchesShelf && v != sim::Violation::kRobotNearShelf;
+  };
+  // Nominal grasp first; then the goal nearer the fingertips (away from a
+  // back wall), each depth with growing sideways shifts (away from a side wall).
+  for (double depth = target; depth <= depth_max + 1e-9; depth += c.end_shift_step_m) {
+    for (double lateral = 0.0; lateral <= lateral_max + 1e-9; lateral += c.end_shift_step_m) {
+      for (double sign : {1.0, -1.0}) {
+        if (lateral == 0.0 && sign < 0) continue;
+        if (clear(depth, sign * lateral)) return sweepWithGrasp(world, yaw, depth, sign * lateral, via_front);
+      }
+    }
+  }
+  ReachSweep s = sweepWithGrasp(world, yaw, target, 0.0, via_front);
+  s.end_clear = false;
+  return s;
+}
+
+ReachSweep StraightLineHeuristic::sweepWithGrasp(const sim::World& world, double final_yaw, double depth,
+                                                 double lateral, bool via_front) const {
   const sim::Scene& scene = world.scene();
   const RobotFootprint& fp = footprint(world);
   ReachSweep s;
   s.start_base = world.robotPose();
   s.start_gripper = sim::gripperPoseOf(scene, s.start_base);
-  // End: the goal centre at the grasp depth straight ahead of the gripper point.
+  // End: the goal centre at gripper-frame (depth, lateral).
   const double yaw = std::clamp(wrapAngle(final_yaw), -config_.max_reach_yaw_rad,
                                 config_.max_reach_yaw_rad);
   const Pose2 goal = world.objectPose(scene.goalIndex());
-  const double depth = sim::graspDepthTarget(scene);
-  s.end_gripper = {goal.x - depth * std::cos(yaw), goal.y - depth * std::sin(yaw), yaw};
+  s.end_gripper = {goal.x - depth * std::cos(yaw) + lateral * std::sin(yaw),
+                   goal.y - depth * std::sin(yaw) - lateral * std::cos(yaw), yaw};
   // Inverse of sim::gripperPoseOf.
   const Pose2& gb = scene.gripperInBase();
   const double base_yaw = wrapAngle(yaw - gb.yaw);
   const double c = std::cos(base_yaw), sn = std::sin(base_yaw);
   s.end_base = {s.end_gripper.x - (c * gb.x - sn * gb.y),
                 s.end_gripper.y - (sn * gb.x + c * gb.y), base_yaw};
-  s.volume = SweptVolume(fp, interpolateStraight(s.start_base, s.end_base, fp.reach_m,
-                                                 config_.sweep_step_m, config_.sweep_step_rad));
+  std::vector<Pose2> poses;
+  if (via_front) {
+    // (i) Back straight out to just in front of the shelf, across onto the
+    // final grasp's axis, then straight in.
+    s.via_front = true;
+    const double x_front = scene.shelf().x_min - config_.front_gap_m;
+    std::vector<Pose2> corners{s.start_base};
+    if (s.start_gripper.x > x_front)
+      corners.push_back(basePoseOfGripper(scene, {x_front, s.start_gripper.y, s.start_gripper.yaw}));
+    const double cy = std::cos(yaw), sy = std::sin(yaw);
+    const double back = std::max(0.0, (s.end_gripper.x - x_front) / cy);
+    corners.push_back(basePoseOfGripper(scene, {s.end_gripper.x - back * cy, s.end_gripper.y - back * sy, yaw}));
+    corners.push_back(s.end_base);
+    for (size_t k = 1; k < corners.size(); ++k) {
+      std::vector<Pose2> leg = interpolateStraight(corners[k - 1], corners[k], fp.reach_m,
+                                                   config_.sweep_step_m, config_.sweep_step_rad);
+      poses.insert(poses.end(), leg.begin() + (poses.empty() ? 0 : 1), leg.end());
+    }
+  } else {
+    poses = interpolateStraight(s.start_base, s.end_base, fp.reach_m, config_.sweep_step_m,
+                                config_.sweep_step_rad);
+  }
+  s.volume = SweptVolume(fp, std::move(poses));
 
   // Blockers in the order met; at the same pose, the one nearer along the line.
   double tx, ty;
@@ -191,85 +271,100 @@ TargetChoice StraightLineHeuristic::placeTarget(const sim::World& world, const R
 
   const uint64_t stream_key = stream * 0x10001ull + static_cast<uint64_t>(index);
   Uniform uniform(splitmix64(seed_ ^ splitmix64(stream_key)));
-  std::vector<Candidate> candidates;
-  for (int draw = 1; draw <= c.max_draws; ++draw) {
-    const bool near = draw <= c.near_draws && !near_box.empty();
-    // kImproved: the near region's candidates, when there are any, are enough.
-    if (!paper && !near && !candidates.empty()) break;
-    const Box& b = near ? near_box : shelf_box;
-    const double x = uniform(b.x0, b.x1), y = uniform(b.y0, b.y1);
-    out.draws = draw;
-    const double moved = std::hypot(x - p.x, y - p.y);
-    if (near && moved < c.min_move_m) continue;
-    // kImproved: a target whose success disc already holds the object is a no-op push.
-    if (!paper && moved < c.target_radius_m) continue;
-    if (!feasible(x, y)) continue;
-    ++out.feasible;
-    if (paper) {  // the paper takes the first feasible draw (that can be approached)
-      if (!approachable(x, y)) {
-        if (out.filtered >= c.max_approach_checks) return out;
+  // kImproved: scores a batch of candidates and checks them best first
+  // (the approach filter); true when one passed (then in `out`).
+  auto rankAndCheck = [&](const std::vector<Candidate>& candidates) -> bool {
+    // kImproved: score the candidates. The side of the reach line that holds
+    // more of them has more free space there (draws are uniform over the region).
+    double tx, ty;
+    lineAxes(sweep, tx, ty);
+    auto side = [&](double x, double y) {
+      return (-ty * (x - sweep.start_gripper.x) + tx * (y - sweep.start_gripper.y)) >= 0 ? 1 : -1;
+    };
+    int balance = 0;
+    for (const Candidate& k : candidates) balance += side(k.x, k.y);
+    const int free_side = balance >= 0 ? 1 : -1;
+    const TargetScoreWeights& w = c.weights;
+    std::vector<std::pair<double, int>> ranked;  // (score, candidate index)
+    ranked.reserve(candidates.size());
+    for (const Candidate& k : candidates) {
+      const double ux = k.x - p.x, uy = k.y - p.y, dist = std::hypot(ux, uy);
+      const double along = (tx * ux + ty * uy) / dist, across = std::abs(-ty * ux + tx * uy) / dist;
+      // Clearance to the sweep counts up to the success disc's radius: only then
+      // does any successful push leave the object outside the swept volume.
+      const double sweep_gap = std::min(sweep.volume.distanceTo(k.x, k.y) - r, c.target_radius_m);
+      double object_gap = w.clearance_cap_m;
+      for (const Disc& o : others)
+        object_gap = std::min(object_gap, std::hypot(k.x - o.x, k.y - o.y) - r - o.r);
+      const double wall_gap = std::min({w.clearance_cap_m, k.x - r - shelf.x_min,
+                                        shelf.x_max - k.x - r, k.y - r - shelf.y_min,
+                                        shelf.y_max - k.y - r});
+      const double score = w.sweep_clearance * sweep_gap + w.object_clearance * object_gap +
+                           w.wall_clearance * wall_gap - w.distance * dist + w.sideways * across -
+                           w.backwards * std::max(0.0, -along) +
+                           (side(k.x, k.y) == free_side ? w.free_side : 0.0);
+      ranked.emplace_back(score, static_cast<int>(ranked.size()));
+    }
+    // Best first; equal scores in draw order. Only the approach check costs
+    // (one scratch world, a few mj_forward): candidates are checked in this
+    // order until one passes, usually the first.
+    std::stable_sort(ranked.begin(), ranked.end(),
+                     [](const auto& a, const auto& b) { return a.first > b.first; });
+    for (const auto& [score, i] : ranked) {
+      const Candidate& k = candidates[i];
+      if (!approachable(k.x, k.y)) {
+        if (out.filtered >= c.max_approach_checks) break;
         continue;
       }
       out.found = true;
-      out.x = x;
-      out.y = y;
-      out.near_regime = near;
-      return out;
+      out.x = k.x;
+      out.y = k.y;
+      out.near_regime = k.near;
+      return true;
     }
-    candidates.push_back({x, y, near});
-    if (static_cast<int>(candidates.size()) >= c.candidates) break;
-  }
-  if (candidates.empty()) return out;
-
-  // kImproved: score the candidates. The side of the reach line that holds
-  // more of them has more free space there (draws are uniform over the region).
-  double tx, ty;
-  lineAxes(sweep, tx, ty);
-  auto side = [&](double x, double y) {
-    return (-ty * (x - sweep.start_gripper.x) + tx * (y - sweep.start_gripper.y)) >= 0 ? 1 : -1;
+    return false;
   };
-  int balance = 0;
-  for (const Candidate& k : candidates) balance += side(k.x, k.y);
-  const int free_side = balance >= 0 ? 1 : -1;
-  const TargetScoreWeights& w = c.weights;
-  std::vector<std::pair<double, int>> ranked;  // (score, candidate index)
-  ranked.reserve(candidates.size());
-  for (const Candidate& k : candidates) {
-    const double ux = k.x - p.x, uy = k.y - p.y, dist = std::hypot(ux, uy);
-    const double along = (tx * ux + ty * uy) / dist, across = std::abs(-ty * ux + tx * uy) / dist;
-    // Clearance to the sweep counts up to the success disc's radius: only then
-    // does any successful push leave the object outside the swept volume.
-    const double sweep_gap = std::min(sweep.volume.distanceTo(k.x, k.y) - r, c.target_radius_m);
-    double object_gap = w.clearance_cap_m;
-    for (const Disc& o : others)
-      object_gap = std::min(object_gap, std::hypot(k.x - o.x, k.y - o.y) - r - o.r);
-    const double wall_gap = std::min({w.clearance_cap_m, k.x - r - shelf.x_min,
-                                      shelf.x_max - k.x - r, k.y - r - shelf.y_min,
-                                      shelf.y_max - k.y - r});
-    const double score = w.sweep_clearance * sweep_gap + w.object_clearance * object_gap +
-                         w.wall_clearance * wall_gap - w.distance * dist + w.sideways * across -
-                         w.backwards * std::max(0.0, -along) +
-                         (side(k.x, k.y) == free_side ? w.free_side : 0.0);
-    ranked.emplace_back(score, static_cast<int>(ranked.size()));
-  }
-  // Best first; equal scores in draw order. Only the approach check costs
-  // (one scratch world, a few mj_forward): candidates are checked in this
-  // order until one passes, usually the first.
-  std::stable_sort(ranked.begin(), ranked.end(),
-                   [](const auto& a, const auto& b) { return a.first > b.first; });
-  for (const auto& [score, i] : ranked) {
-    const Candidate& k = candidates[i];
-    if (!approachable(k.x, k.y)) {
-      if (out.filtered >= c.max_approach_checks) break;
-      continue;
+
+  std::vector<Candidate> candidates;
+  int draw = 0;
+  // (h) After a batch whose every candidate lacked an approaching state, the
+  // next batch may also come from the whole shelf.
+  bool later_batch = false;
+  for (;;) {
+    candidates.clear();
+    while (draw < c.max_draws) {
+      ++draw;
+      const bool near = draw <= c.near_draws && !near_box.empty();
+      // kImproved: the near region's candidates, when there are any, are enough.
+      if (!paper && !near && !candidates.empty() && !later_batch) break;
+      const Box& b = near ? near_box : shelf_box;
+      const double x = uniform(b.x0, b.x1), y = uniform(b.y0, b.y1);
+      out.draws = draw;
+      const double moved = std::hypot(x - p.x, y - p.y);
+      if (near && moved < c.min_move_m) continue;
+      // kImproved: a target whose success disc already holds the object is a no-op push.
+      if (!paper && moved < c.target_radius_m) continue;
+      if (!feasible(x, y)) continue;
+      ++out.feasible;
+      if (paper) {  // the paper takes the first feasible draw (that can be approached)
+        if (!approachable(x, y)) {
+          if (out.filtered >= c.max_approach_checks) return out;
+          continue;
+        }
+        out.found = true;
+        out.x = x;
+        out.y = y;
+        out.near_regime = near;
+        return out;
+      }
+      candidates.push_back({x, y, near});
+      if (static_cast<int>(candidates.size()) >= c.candidates) break;
     }
-    out.found = true;
-    out.x = k.x;
-    out.y = k.y;
-    out.near_regime = k.near;
-    break;
+    if (candidates.empty() || rankAndCheck(candidates)) return out;
+    if (!c.more_candidates_when_filtered || out.filtered >= c.max_approach_checks || draw >= c.max_draws)
+      return out;
+    later_batch = true;
   }
-  return out;
 }
 
 std::optional<HighLevelAction> StraightLineHeuristic::next(
@@ -350,21 +445,75 @@ std::optional<HighLevelAction> StraightLineHeuristic::nextImproved(
   } reset{extra_margin_m_};
   // (d) Among the direct line and lines with other final yaws, the one meeting
   // the fewest objects; ties keep the direct line (the paper's).
-  ReachSweep best = sweep(world);
-  const double direct_yaw = best.end_gripper.yaw;
-  for (double offset : c.alternative_yaw_offsets_rad) {
-    if (best.blockers.empty()) break;
-    const double yaw =
-        std::clamp(direct_yaw + offset, -c.max_reach_yaw_rad, c.max_reach_yaw_rad);
-    if (std::abs(yaw - direct_yaw) < 1e-9) continue;
-    ReachSweep other = sweepWithYaw(world, yaw);
-    if (other.blockers.size() < best.blockers.size()) best = std::move(other);
+  const Pose2 g = world.gripperPose();
+  const Pose2 goal = world.objectPose(scene.goalIndex());
+  const double direct_yaw =
+      std::clamp(std::atan2(goal.y - g.y, goal.x - g.x), -c.max_reach_yaw_rad, c.max_reach_yaw_rad);
+  ReachSweep best = clearSweepWithYaw(world, direct_yaw);
+  std::string line_note;
+  if (!best.end_clear) {
+    // (g) No grasp at the direct yaw clears the shelf (a finger in a wall):
+    // the clear line meeting the fewest objects, nearest the direct yaw.
+    std::vector<double> yaws{0.0};
+    const int steps = static_cast<int>(std::floor(c.max_reach_yaw_rad / c.end_yaw_step_rad + 1e-9));
+    for (int k = -steps; k <= steps; ++k)
+      if (k != 0) yaws.push_back(k * c.end_yaw_step_rad);
+    std::optional<ReachSweep> chosen;
+    for (double yaw : yaws) {
+      ReachSweep other = clearSweepWithYaw(world, yaw);
+      if (!other.end_clear) continue;
+      if (!chosen || other.blockers.size() < chosen->blockers.size() ||
+          (other.blockers.size() == chosen->blockers.size() &&
+           std::abs(yaw - direct_yaw) < std::abs(chosen->end_gripper.yaw - direct_yaw)))
+        chosen = std::move(other);
+    }
+    if (chosen) {
+      line_note = fmt::format(" (direct yaw {:.2f} puts the gripper into the shelf)", direct_yaw);
+      best = std::move(*chosen);
+    }
+  } else {
+    for (double offset : c.alternative_yaw_offsets_rad) {
+      if (best.blockers.empty()) break;
+      const double yaw =
+          std::clamp(direct_yaw + offset, -c.max_reach_yaw_rad, c.max_reach_yaw_rad);
+      if (std::abs(yaw - direct_yaw) < 1e-9) continue;
+      ReachSweep other = clearSweepWithYaw(world, yaw);
+      if (other.end_clear && other.blockers.size() < best.blockers.size()) best = std::move(other);
+    }
+  }
+  if (c.via_front_lines && !best.blockers.empty()) {
+    // (i) The same grasps reached via the front of the shelf: used when one
+    // meets strictly fewer objects (ties: the yaw nearest the direct one).
+    std::vector<double> yaws{direct_yaw};
+    if (!line_note.empty() || !clearSweepWithYaw(world, direct_yaw).end_clear) {
+      yaws = {0.0};
+      const int steps = static_cast<int>(std::floor(c.max_reach_yaw_rad / c.end_yaw_step_rad + 1e-9));
+      for (int k = -steps; k <= steps; ++k)
+        if (k != 0) yaws.push_back(k * c.end_yaw_step_rad);
+    } else {
+      for (double offset : c.alternative_yaw_offsets_rad)
+        yaws.push_back(std::clamp(direct_yaw + offset, -c.max_reach_yaw_rad, c.max_reach_yaw_rad));
+    }
+    std::optional<ReachSweep> chosen;
+    for (double yaw : yaws) {
+      ReachSweep other = clearSweepWithYaw(world, yaw, true);
+      if (!other.end_clear && best.end_clear) continue;
+      if (!chosen || other.blockers.size() < chosen->blockers.size() ||
+          (other.blockers.size() == chosen->blockers.size() &&
+           std::abs(other.end_gripper.yaw - direct_yaw) < std::abs(chosen->end_gripper.yaw - direct_yaw)))
+        chosen = std::move(other);
+    }
+    if (chosen && chosen->blockers.size() < best.blockers.size()) {
+      line_note += fmt::format(" (via the front of the shelf, final yaw {:.2f}: {} objects in the way, not {})",
+                               chosen->end_gripper.yaw, chosen->blockers.size(), best.blockers.size());
+      best = std::move(*chosen);
+    }
   }
   decision_.sweep = std::move(best);
   const ReachSweep& s = decision_.sweep;
   if (s.blockers.empty()) {
-    decision_.reason = fmt::format("nothing meets the straight reach (final yaw {:.2f}{}): reach",
-                                   s.end_gripper.yaw,
+    decision_.reason = fmt::format("nothing meets the straight reach (final yaw {:.2f}{}{}): reach",
+                                   s.end_gripper.yaw, line_note,
                                    failed_reaches ? fmt::format(", sweep widened by {:.2f} m after {} failed reaches",
                                                                 extra_margin_m_, failed_reaches)
                                                   : "");
@@ -396,7 +545,7 @@ std::optional<HighLevelAction> StraightLineHeuristic::nextImproved(
           note = fmt::format(" (retry {} of {})", avoid.size(), c.retries_per_object);
         if (!passed_over.empty())
           note += fmt::format("; passed over: {}", fmt::join(passed_over, "; "));
-        return push(world, index, t, note);
+        return push(world, index, t, line_note + note);
       }
       decision_.object = index;
       decision_.target = t;

@@ -229,14 +229,104 @@ TEST(HeuristicTargets, SatisfyEveryConstraintOnTheBenchScenes) {
   EXPECT_GT(near, pushes / 2);  // the bench scenes leave room near most blockers
 }
 
+// Unless the direct line's grasp puts a finger into a wall (rule g).
 TEST(HeuristicTargets, ImprovedLineMeetsNoMoreObjectsThanTheDirectOne) {
   for (int n = 1; n <= 10; ++n) {
     sim::World world(benchScene(n));
     StraightLineHeuristic h(HeuristicConfig{}, 1);
     ASSERT_TRUE(h.next(world, {}));
-    EXPECT_LE(h.lastDecision().sweep.blockers.size(), h.sweep(world).blockers.size());
+    const ReachSweep direct = h.clearSweepWithYaw(world, h.sweep(world).end_gripper.yaw);
+    if (!direct.end_clear) continue;
+    EXPECT_LE(h.lastDecision().sweep.blockers.size(), direct.blockers.size()) << "scene " << n;
   }
 }
+
+std::shared_ptr<const sim::Scene> benchRealScene(int n) {
+  char name[64];
+  std::snprintf(name, sizeof name, "/scenes/bench_real/scene_%02d.xml", n);
+  return sim::Scene::loadFile(std::string(GRTC_SOURCE_DIR) + name);
+}
+
+// Whether the robot at `base` (objects as in `world`) touches the shelf.
+bool robotTouchesShelf(const sim::World& world, const Pose2& base) {
+  sim::World w(world.scenePtr(), world.limits());
+  w.restore(world.snapshot());
+  w.setRobotPose(base);
+  return w.checkState() == sim::Violation::kRobotTouchesShelf;
+}
+
+// Rule (g): bench_real/scene_01's goal is 2 mm from the back wall. The
+// nominal grasp at the direct yaw (0.38) puts the right finger through the
+// back wall; only a straight-in grasp (yaw about 0, the goal near the
+// fingertips) clears it, and that line meets three objects, not one.
+TEST(HeuristicEndPose, GoalAtTheBackWallGetsAStraightInLineWhoseGraspClearsTheShelf) {
+  sim::World world(benchRealScene(1));
+  const Pose2 goal = world.objectPose(world.scene().goalIndex());
+  StraightLineHeuristic h(HeuristicConfig{}, 1);
+  const ReachSweep nominal = h.sweep(world);
+  EXPECT_NEAR(nominal.end_gripper.yaw, 0.38, 0.01);
+  EXPECT_TRUE(robotTouchesShelf(world, nominal.end_base));
+  EXPECT_FALSE(h.clearSweepWithYaw(world, nominal.end_gripper.yaw).end_clear);
+  const auto a = h.next(world, {});
+  ASSERT_TRUE(a && !a->isReach()) << h.lastReason();
+  const ReachSweep& s = h.lastDecision().sweep;
+  EXPECT_TRUE(s.end_clear);
+  EXPECT_LE(std::abs(s.end_gripper.yaw), 0.05 + 1e-9) << h.lastReason();
+  EXPECT_FALSE(robotTouchesShelf(world, s.end_base));
+  EXPECT_TRUE(sim::graspStatusOf(world.scene(), s.end_base, goal.x, goal.y).reached());
+  EXPECT_EQ(s.blockers.size(), 3u) << h.lastReason();
+  EXPECT_NE(h.lastReason().find("puts the gripper into the shelf"), std::string::npos) << h.lastReason();
+  // Switched off: the old line, one blocker, its grasp in the wall.
+  HeuristicConfig off;
+  off.clear_end_pose = false;
+  StraightLineHeuristic old(off, 1);
+  ASSERT_TRUE(old.next(world, {}));
+  EXPECT_EQ(old.lastDecision().sweep.blockers.size(), 1u) << old.lastReason();
+  EXPECT_TRUE(robotTouchesShelf(world, old.lastDecision().sweep.end_base));
+}
+
+// Rule (i), off by default: on bench_real/scene_10 (goal 6 mm from the back
+// wall) the clear straight line from the start meets five objects; backing
+// out and driving straight in along the grasp axis meets two.
+TEST(HeuristicEndPose, ViaTheFrontMeetsFewerObjectsWhereTheDiagonalCrossesTheClutter) {
+  sim::World world(benchRealScene(10));
+  HeuristicConfig c;
+  StraightLineHeuristic straight(c, 1);
+  ASSERT_TRUE(straight.next(world, {}));
+  EXPECT_FALSE(straight.lastDecision().sweep.via_front);
+  EXPECT_EQ(straight.lastDecision().sweep.blockers.size(), 5u) << straight.lastReason();
+  c.via_front_lines = true;
+  StraightLineHeuristic via(c, 1);
+  ASSERT_TRUE(via.next(world, {}));
+  const ReachSweep& s = via.lastDecision().sweep;
+  EXPECT_TRUE(s.via_front) << via.lastReason();
+  EXPECT_TRUE(s.end_clear);
+  EXPECT_EQ(s.blockers.size(), 2u) << via.lastReason();
+  // The sweep leaves the shelf: some pose has the gripper in front of the opening.
+  double min_x = 1e9;
+  for (const Pose2& b : s.volume.poses()) min_x = std::min(min_x, sim::gripperPoseOf(world.scene(), b).x);
+  EXPECT_LT(min_x, world.scene().shelf().x_min);
+}
+
+// Rule (g) on every bundled scene: whenever some clear grasp exists, the
+// chosen line ends in one that holds the goal, and the start state is left as it was.
+TEST(HeuristicEndPose, ChosenLineEndsInAClearGraspOnEveryBundledScene) {
+  for (int set = 0; set < 2; ++set)
+    for (int n = 1; n <= 10; ++n) {
+      sim::World world(set == 0 ? benchScene(n) : benchRealScene(n));
+      const sim::Snapshot before = world.snapshot();
+      const Pose2 goal = world.objectPose(world.scene().goalIndex());
+      StraightLineHeuristic h(HeuristicConfig{}, 1);
+      ASSERT_TRUE(h.next(world, {}));
+      EXPECT_TRUE(world.snapshot() == before);
+      const ReachSweep& s = h.lastDecision().sweep;
+      EXPECT_TRUE(s.end_clear) << "set " << set << " scene " << n << ": " << h.lastReason();
+      EXPECT_FALSE(robotTouchesShelf(world, s.end_base)) << "set " << set << " scene " << n;
+      EXPECT_TRUE(sim::graspStatusOf(world.scene(), s.end_base, goal.x, goal.y).reached())
+          << "set " << set << " scene " << n;
+    }
+}
+
 
 // 81 cylinders on a 0.065 m grid fill the shelf: 5 mm gaps, no free target.
 sim::SceneSpec fullShelfSpec() {
@@ -564,6 +654,33 @@ TEST(HeuristicApproachFilter, BenchFirstProposalsCanBeApproached) {
   EXPECT_GT(pushes, 50);
 }
 
+// Rule (h), off by default: on bench_real/scene_09 (goal against the right
+// wall, two objects in a row in front of it along that wall), with seed 2,
+// none of the first 40 candidates of either blocker can be approached. One
+// batch gives up on each after 40 checks; more batches go on to
+// max_approach_checks (and here find nothing either: pushing a wall-hugging
+// object out of the corridor needs the gripper in the wall). Deterministic.
+TEST(HeuristicApproachFilter, MoreBatchesCheckUpToTheLimitWhenTheFirstHasNone) {
+  sim::World world(benchRealScene(9));
+  HeuristicConfig one;
+  one.clear_end_pose = false;  // the nominal line's blockers (rule g moves the line a little)
+  HeuristicConfig more = one;
+  more.more_candidates_when_filtered = true;
+  StraightLineHeuristic h1(one, 2);
+  const auto a1 = h1.next(world, {});
+  ASSERT_TRUE(a1);
+  EXPECT_TRUE(a1->isReach()) << h1.lastReason();
+  EXPECT_EQ(h1.lastDecision().filtered, 2 * one.candidates) << h1.lastReason();
+  StraightLineHeuristic h(more, 2);
+  const auto a = h.next(world, {});
+  ASSERT_TRUE(a);
+  EXPECT_TRUE(a->isReach()) << h.lastReason();
+  EXPECT_EQ(h.lastDecision().filtered, 2 * more.max_approach_checks) << h.lastReason();
+  StraightLineHeuristic again(more, 2);
+  again.next(world, {});
+  EXPECT_EQ(again.lastReason(), h.lastReason());
+}
+
 TEST(HeuristicConfigCheck, RejectsOutOfRangeValues) {
   HeuristicConfig c;
   c.max_draws = 0;
@@ -573,6 +690,12 @@ TEST(HeuristicConfigCheck, RejectsOutOfRangeValues) {
   EXPECT_THROW(StraightLineHeuristic(c, 1), InputError);
   c = {};
   c.max_approach_checks = 0;
+  EXPECT_THROW(StraightLineHeuristic(c, 1), InputError);
+  c = {};
+  c.end_shift_step_m = 0;
+  EXPECT_THROW(StraightLineHeuristic(c, 1), InputError);
+  c = {};
+  c.end_depth_max_shift_m = -0.01;
   EXPECT_THROW(StraightLineHeuristic(c, 1), InputError);
   EXPECT_EQ(StraightLineHeuristic(paperConfig(), 1).name(), "straight-line-paper");
   EXPECT_EQ(StraightLineHeuristic(HeuristicConfig{}, 1).name(), "straight-line-improved");

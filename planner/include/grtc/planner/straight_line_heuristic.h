@@ -82,6 +82,32 @@ struct HeuristicConfig {
   bool try_next_blocker = true;   ///< next blocker along the sweep when one cannot be moved
   std::vector<double> alternative_yaw_offsets_rad{-0.25, 0.25};  ///< other reach lines
   bool reach_when_exhausted = true;  ///< "reach" when no blocker can be proposed any more
+  /// (g) The reach line ends in a grasp whose robot pose clears the shelf:
+  /// when the nominal grasp (goal at sim::graspDepthTarget, centred) would
+  /// put a finger into a wall (goals near the back or a side wall), the
+  /// goal is moved within the grasp window, up to `end_depth_max_shift_m`
+  /// towards the fingertips and `end_lateral_max_shift_m` sideways, in
+  /// `end_shift_step_m` steps; a final yaw with no clear grasp at all is
+  /// replaced by the clear one, every `end_yaw_step_rad` over +-max_reach_yaw_rad
+  /// (and 0), meeting the fewest objects (ties: nearest the direct yaw).
+  bool clear_end_pose = true;
+  double end_depth_max_shift_m = 0.03;
+  double end_lateral_max_shift_m = 0.008;
+  double end_shift_step_m = 0.003;
+  double end_yaw_step_rad = 0.05;
+  /// (h) When every scored candidate of a blocker lacks an approaching state,
+  /// draw another batch (whole shelf after near_draws) while max_approach_checks
+  /// and max_draws allow, instead of giving up on the object after one batch.
+  /// Off: on the scenes where one batch found nothing (bench_real/scene_09's
+  /// wall-hugging blockers) the further batches found nothing either.
+  bool more_candidates_when_filtered = false;
+  /// (i) Besides each straight line, the same grasp reached "via the front":
+  /// the gripper backs straight out to `front_gap_m` in front of the shelf
+  /// opening, moves there onto the final grasp's axis and drives straight in
+  /// (the reach planner's own straight paths include this one). Used when it
+  /// meets strictly fewer objects than the line it replaces.
+  bool via_front_lines = false;
+  double front_gap_m = 0.06;
   TargetScoreWeights weights;
 };
 
@@ -92,6 +118,12 @@ struct ReachSweep {
   SweptVolume volume;
   std::vector<int> blockers;    ///< indices into Scene::objects(), in the order met
   std::vector<int> first_pose;  ///< volume.poses() index where each blocker is met
+  /// The end pose's robot clears the shelf (checked only with
+  /// HeuristicConfig::clear_end_pose, kImproved; otherwise true).
+  bool end_clear = true;
+  /// Out of the shelf, across in front of it and straight in (rule i), not
+  /// one straight line.
+  bool via_front = false;
 
   /// Whether a disc of radius `r` at (x, y) meets the swept volume.
   bool intersectsDisc(double x, double y, double r) const { return volume.intersectsDisc(x, y, r); }
@@ -148,6 +180,15 @@ class StraightLineHeuristic : public ActionSource {
   /// The reach line ending with gripper yaw `final_yaw` (clamped) and the goal
   /// centre sim::graspDepthTarget() ahead of the gripper point.
   ReachSweep sweepWithYaw(const sim::World& world, double final_yaw) const;
+  /// The same with the goal at gripper-frame (depth, lateral) at the end;
+  /// `via_front`: out of the shelf, across and straight in (rule i).
+  ReachSweep sweepWithGrasp(const sim::World& world, double final_yaw, double depth,
+                            double lateral, bool via_front = false) const;
+  /// kImproved with clear_end_pose: sweepWithYaw() whose goal is moved within
+  /// the grasp window until the end pose's robot clears the shelf
+  /// (ReachSweep::end_clear false when no such pose was found; the nominal one
+  /// is then kept).
+  ReachSweep clearSweepWithYaw(const sim::World& world, double final_yaw, bool via_front = false) const;
 
   /// Searches a target for object `index` clear of `sweep` by the variant's
   /// rule; never within target_radius_m of a point in `avoid` (next() passes
