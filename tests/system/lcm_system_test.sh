@@ -5,8 +5,9 @@
 # MODE:
 #   session      scripted guidance on scenes/bench/scene_02.xml, 2 workers: the session
 #                succeeds, the log exists, grtc-replay --replan reproduces every plan
-#   kill-worker  a reach planned by RRT on scene_03 (seed 3: about 5 s); the worker planning it is
-#                killed with SIGKILL mid-request; the other worker takes over
+#   kill-worker  a reach planned by RRT on scene_03 (seed 3: about 5 s; one reach request: no
+#                reach beside it); the worker planning it is killed with SIGKILL mid-request; the
+#                other worker takes over
 #   fuzz         the session of 'session' while 1000 malformed datagrams hit every
 #                channel: every process survives and counts them, the session succeeds
 #   restart      grtc-sim with --state-file, 2 workers, scene_03; a coordinator (RRT reach, seed 3)
@@ -90,7 +91,8 @@ case $MODE in
     start_system "$SRC/scenes/bench/scene_03.xml" 2
     printf '{"action":"reach"}\n' >"$WORK/reach.jsonl"
     "$BUILD"/planner/grtc-coordinator --source "scripted:$WORK/reach.jsonl" --min-workers 2 --time-limit 120 \
-      --log-dir "$WORK" --session-id test-kill --worker-timeout 1 --no-direct --planner rrt --seed 3 --json >"$WORK/result.json" 2>"$WORK/coordinator.log" &
+      --log-dir "$WORK" --session-id test-kill --worker-timeout 1 --no-direct --planner rrt --seed 3 --interleave-reach \
+      --json >"$WORK/result.json" 2>"$WORK/coordinator.log" &
     COORD=$!
     PIDS+=("$COORD")
     # Wait for the reach request to go out, then kill the worker planning it.
