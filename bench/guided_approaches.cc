@@ -171,19 +171,21 @@ void registerGuidedApproaches() {
   registerApproach("grtc-heuristic",
                    "Guided-RTC with the improved straight-line heuristic, straight-path attempts and reach probes",
                    heuristicRun(HeuristicVariant::kImproved, ReachBeside::kProbes));
-  ApproachInfo noprobe;
-  noprobe.name = "grtc-heuristic-noprobe";
-  noprobe.description = "grtc-heuristic without reach probes (what they add)";
-  noprobe.run = heuristicRun(HeuristicVariant::kImproved, ReachBeside::kNone);
-  noprobe.ablation = true;
-  registerApproach(std::move(noprobe));
+  // Ablations: run only when named.
+  auto ablation = [](std::string name, std::string description, ApproachRunner run) {
+    ApproachInfo info;
+    info.name = std::move(name);
+    info.description = std::move(description);
+    info.run = std::move(run);
+    info.ablation = true;
+    registerApproach(std::move(info));
+  };
+  ablation("grtc-heuristic-noprobe", "grtc-heuristic without reach probes (what they add)",
+           heuristicRun(HeuristicVariant::kImproved, ReachBeside::kNone));
   // Two threads per run: compare with grtc-heuristic at --jobs of half the cores.
-  ApproachInfo beside;
-  beside.name = "grtc-heuristic-beside";
-  beside.description = "grtc-heuristic with the reach planned on a thread beside the actions (2 cores per run)";
-  beside.run = heuristicRun(HeuristicVariant::kImproved, ReachBeside::kThread);
-  beside.ablation = true;
-  registerApproach(std::move(beside));
+  ablation("grtc-heuristic-beside",
+           "grtc-heuristic with the reach planned on a thread beside the actions (2 cores per run)",
+           heuristicRun(HeuristicVariant::kImproved, ReachBeside::kThread));
   // The paper's algorithm as published: no probes.
   registerApproach("grtc-heuristic-paper", "Guided-RTC with the paper's straight-line heuristic and planning",
                    heuristicRun(HeuristicVariant::kPaper, ReachBeside::kNone));

@@ -4,6 +4,7 @@
 
 #include <chrono>
 #include <cmath>
+#include <limits>
 #include <optional>
 #include <thread>
 
@@ -203,8 +204,10 @@ class Session {
     // plan was verified by re-simulation, the push from the approach's
     // re-simulated end state, and snapshots make the chain bit-exact, so the
     // push's end state is the prediction.
-    // A push cannot be undone: the reach from this state gets its time first.
-    waitForBackground(index);
+    // A push cannot be undone: before it leaves this state, the reach beside
+    // it has had at least what a probe would have had on it (usually while
+    // the push was planned).
+    waitForBackground(index, config_.reach_probe_s);
     if (backgroundReady()) {  // a reach from this very state: no need to push
       out.failed_phase = "push", out.reason = "preempted_by_reach";
       return out;
@@ -302,16 +305,14 @@ class Session {
 
   bool backgroundReady() const { return background_ && background_->ready(); }
 
-  // Before a push leaves the current state for good, the reach planned
-  // beside it has had at least reach_probe_s on it (what a probe would have
-  // had), overlapping with the push's own planning.
-  void waitForBackground(int index) {
+  // Waits, up to `limit_s` since it started, for the reach planned beside
+  // the actions from the session's state (none from another state).
+  void waitForBackground(int index, double limit_s) {
     if (!background_ || background_state_ != result_.final_state) return;
-    const double guard = config_.reach_probe_s;
     for (;;) {
       const double waited = secondsSince(background_started_);
-      if (backgroundReady() || stopped() || remaining() <= 0 || waited >= guard) return;
-      report("reach", index, "reach (beside the actions)", waited, guard);
+      if (backgroundReady() || stopped() || remaining() <= 0 || waited >= limit_s) return;
+      report("reach", index, "reach (beside the actions)", waited, std::min(limit_s, waited + remaining()));
       std::this_thread::sleep_for(std::chrono::milliseconds(10));
     }
   }
@@ -319,11 +320,7 @@ class Session {
   // The source has nothing more: what is left is the reach alone, beside
   // or not, with the time left.
   std::optional<SessionResult> awaitBackground(int index) {
-    if (!background_ || background_state_ != result_.final_state) return std::nullopt;
-    while (!backgroundReady() && !stopped() && remaining() > 0) {
-      report("reach", index, "reach (beside the actions)", secondsSince(background_started_), remaining());
-      std::this_thread::sleep_for(std::chrono::milliseconds(10));
-    }
+    waitForBackground(index, std::numeric_limits<double>::infinity());
     return takeBackground();
   }
 
