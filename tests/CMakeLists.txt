@@ -154,6 +154,10 @@ grtc_cli_test(guide_missing_scene --stderr "^grtc-guide: scene /nonexistent.xml:
   ${guide_cli} --scene /nonexistent.xml --source heuristic)
 grtc_cli_test(guide_reaches_easy 0
   ${guide_cli} --scene ${easy} --source heuristic --time-limit 60)
+grtc_cli_test(bench_reach_beside_bad_scenes --stderr "^bench_reach_beside.sh: --scenes: '/nonexistent' is not a directory" 2
+  ${GRTC_SOURCE_DIR}/scripts/bench_reach_beside.sh --scenes /nonexistent)
+grtc_cli_test(bench_reach_beside_bad_variant --stderr "^bench_reach_beside.sh: unknown variant 'fast'" 2
+  ${GRTC_SOURCE_DIR}/scripts/bench_reach_beside.sh --variants beside,fast)
 grtc_cli_test(guide_reaches_easy_beside 0
   ${guide_cli} --scene ${easy} --source heuristic --time-limit 60 --background-reach)
 
