@@ -1,16 +1,28 @@
-# grtc_messaging: the typed bus over LCM, message validation, conversions
-# between planning-core types and messages, session logs. The planning core
-# (planner/, simulator/) does not depend on it.
-add_library(grtc_messaging
-  src/bus.cc
-  src/validate.cc
-  src/convert.cc
-  src/session_log.cc)
-target_include_directories(grtc_messaging PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(grtc_messaging PUBLIC grtc_lcmtypes grtc_planner fmt::fmt spdlog::spdlog)
-grtc_warnings(grtc_messaging)
+# The messaging layers, bottom up (DEVELOPERS.md, "Layers"):
+#   grtc_bus  (bus/)  the transport (RawBus over LCM, memory, log files), the
+#                     typed bus with checked decoding, validation and
+#                     de-duplication, session logs. Needs only LCM and the
+#                     generated types: no planner, no physics.
+#   grtc_wire (wire/) conversions between the planning core's types and the
+#                     messages. Sits above the core (grtc_planner).
+add_library(grtc_bus
+  bus/src/lcm_bus.cc
+  bus/src/memory_bus.cc
+  bus/src/log_bus.cc
+  bus/src/bus.cc
+  bus/src/validate.cc
+  bus/src/session_log.cc
+  bus/src/node_loop.cc)
+target_include_directories(grtc_bus PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/bus/include)
+target_link_libraries(grtc_bus PUBLIC grtc_lcmtypes grtc_common fmt::fmt spdlog::spdlog)
+grtc_warnings(grtc_bus)
+
+add_library(grtc_wire wire/src/convert.cc)
+target_include_directories(grtc_wire PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/wire/include)
+target_link_libraries(grtc_wire PUBLIC grtc_bus grtc_planner)
+grtc_warnings(grtc_wire)
 
 # grtc-bus-fuzz: hostile datagrams on every GRTC channel (fault injection).
 add_executable(grtc-bus-fuzz apps/grtc_bus_fuzz_main.cc)
-target_link_libraries(grtc-bus-fuzz PRIVATE grtc_messaging CLI11::CLI11)
+target_link_libraries(grtc-bus-fuzz PRIVATE grtc_bus CLI11::CLI11)
 grtc_warnings(grtc-bus-fuzz)

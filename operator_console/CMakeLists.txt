@@ -7,7 +7,7 @@ add_library(grtc_console
   src/map_view.cc
   src/script_runner.cc)
 target_include_directories(grtc_console PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(grtc_console PUBLIC grtc_messaging grtc_planner grtc_sim fmt::fmt)
+target_link_libraries(grtc_console PUBLIC grtc_wire grtc_planner grtc_sim fmt::fmt)
 grtc_warnings(grtc_console)
 
 add_library(grtc_console_tui src/tui.cc)

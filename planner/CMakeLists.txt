@@ -14,7 +14,6 @@ add_library(grtc_planner
   src/background_reach.cc
   src/guided_session.cc
   src/session_report.cc
-  src/plan.cc
   src/rtc_planner.cc)
 target_include_directories(grtc_planner PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(grtc_planner PUBLIC grtc_sim grtc::ompl nlohmann_json::nlohmann_json)
@@ -31,17 +30,17 @@ grtc_warnings(grtc-guide)
 # grtc-coordinator: Guided-RTC sessions over the bus (planner/coordinator).
 add_library(grtc_coordinator coordinator/src/coordinator.cc)
 target_include_directories(grtc_coordinator PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/coordinator/include)
-target_link_libraries(grtc_coordinator PUBLIC grtc_messaging)
+target_link_libraries(grtc_coordinator PUBLIC grtc_wire)
 grtc_warnings(grtc_coordinator)
 
 add_executable(grtc-coordinator apps/grtc_coordinator_main.cc)
 target_link_libraries(grtc-coordinator PRIVATE grtc_coordinator CLI11::CLI11)
 grtc_warnings(grtc-coordinator)
 
-# grtc_worker: the planning worker process's core (LCM via grtc_messaging).
+# grtc_worker: the planning worker process's core (LCM via grtc_wire).
 add_library(grtc_worker worker/src/worker.cc)
 target_include_directories(grtc_worker PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/worker/include)
-target_link_libraries(grtc_worker PUBLIC grtc_messaging Threads::Threads)
+target_link_libraries(grtc_worker PUBLIC grtc_wire Threads::Threads)
 grtc_warnings(grtc_worker)
 
 add_executable(grtc-worker apps/grtc_worker_main.cc)
@@ -51,7 +50,7 @@ grtc_warnings(grtc-worker)
 # grtc-replay: session logs read back, timeline, statistics, deterministic replanning (planner/replay).
 add_library(grtc_replay replay/src/session_replay.cc replay/src/replay_format.cc replay/src/session_table.cc)
 target_include_directories(grtc_replay PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/replay/include)
-target_link_libraries(grtc_replay PUBLIC grtc_messaging nlohmann_json::nlohmann_json)
+target_link_libraries(grtc_replay PUBLIC grtc_wire nlohmann_json::nlohmann_json)
 grtc_warnings(grtc_replay)
 
 add_executable(grtc-replay apps/grtc_replay_main.cc)

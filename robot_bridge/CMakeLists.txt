@@ -11,13 +11,20 @@ target_link_libraries(grtc_real_world PUBLIC grtc_sim PRIVATE fmt::fmt)
 grtc_warnings(grtc_real_world)
 # --- end grtc_real_world -----------------------------------------------------
 
-# --- grtc_bridge: the bridge (safety, backends, the LCM-facing loop) --------
+# --- grtc_bridge_safety: the bridge's own safety rules ----------------------
+# Plain geometry (twist and acceleration limits, workspace, plan checks): no
+# physics, no planner, no bus, so it links none of MuJoCo, OMPL or LCM.
+add_library(grtc_bridge_safety src/safety.cc)
+target_include_directories(grtc_bridge_safety PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(grtc_bridge_safety PUBLIC grtc_common PRIVATE fmt::fmt)
+grtc_warnings(grtc_bridge_safety)
+
+# --- grtc_bridge: the bridge (backends, the bus-facing loop) ----------------
 add_library(grtc_bridge
-  src/safety.cc
   src/backends.cc
   src/bridge.cc)
 target_include_directories(grtc_bridge PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(grtc_bridge PUBLIC grtc_real_world grtc_messaging PRIVATE fmt::fmt)
+target_link_libraries(grtc_bridge PUBLIC grtc_bridge_safety grtc_real_world grtc_wire PRIVATE fmt::fmt)
 grtc_warnings(grtc_bridge)
 
 add_executable(grtc-bridge apps/grtc_bridge_main.cc)
@@ -25,7 +32,7 @@ target_link_libraries(grtc-bridge PRIVATE grtc_bridge CLI11::CLI11)
 grtc_warnings(grtc-bridge)
 
 add_executable(grtc-estop apps/grtc_estop_main.cc)
-target_link_libraries(grtc-estop PRIVATE grtc_messaging CLI11::CLI11)
+target_link_libraries(grtc-estop PRIVATE grtc_bus CLI11::CLI11)
 grtc_warnings(grtc-estop)
 set_target_properties(grtc-bridge grtc-estop PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/robot_bridge)
 
@@ -33,7 +40,7 @@ set_target_properties(grtc-bridge grtc-estop PROPERTIES RUNTIME_OUTPUT_DIRECTORY
 # A simulated robot behind robot_twist_t / mocap_t (docs/robot_driver.md):
 # SimulatedRealWorld in real time, its own command watchdog, mocap frames.
 add_executable(grtc-robot-sim apps/grtc_robot_sim_main.cc)
-target_link_libraries(grtc-robot-sim PRIVATE grtc_real_world grtc_messaging CLI11::CLI11 fmt::fmt)
+target_link_libraries(grtc-robot-sim PRIVATE grtc_real_world grtc_wire CLI11::CLI11 fmt::fmt)
 grtc_warnings(grtc-robot-sim)
 set_target_properties(grtc-robot-sim PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/robot_bridge)
 # --- end grtc-robot-sim ------------------------------------------------------

@@ -5,9 +5,10 @@ add_library(grtc_sim
   src/mujoco_guard.cc
   src/plane_cylinder.cc
   src/grasp.cc
-  src/world.cc)
+  src/world.cc
+  src/plan.cc)
 target_include_directories(grtc_sim PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(grtc_sim PUBLIC grtc_common grtc::mujoco Eigen3::Eigen fmt::fmt spdlog::spdlog)
+target_link_libraries(grtc_sim PUBLIC grtc_common grtc::mujoco Eigen3::Eigen fmt::fmt spdlog::spdlog PRIVATE nlohmann_json::nlohmann_json)
 grtc_warnings(grtc_sim)
 
 # Scene tools: the random scene generator and top-down pictures (cairo).

@@ -166,8 +166,10 @@ grtc_test(worker_tests planner/worker_test.cc)
 target_link_libraries(worker_tests PRIVATE grtc_worker)
 
 # The typed bus on one memq LCM instance: headers, defensive decoding, counts.
-grtc_test(bus_tests lcm/bus_test.cc)
-target_link_libraries(bus_tests PRIVATE grtc_messaging)
+grtc_test(bus_tests lcm/bus_test.cc lcm/raw_bus_test.cc)
+target_link_libraries(bus_tests PRIVATE grtc_wire)
+grtc_test(common_tests common/clock_test.cc)
+target_link_libraries(common_tests PRIVATE grtc_common)
 
 # grtc-replay's library: hand-written logs, replanning, garbage.
 grtc_test(replay_tests planner/replay_test.cc)

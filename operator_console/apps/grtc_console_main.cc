@@ -17,6 +17,7 @@
 #include "grtc/console/script_runner.h"
 #include "grtc/console/tui.h"
 #include "grtc/messaging/bus.h"
+#include "grtc/messaging/lcm_bus.h"
 #include "grtc/messaging/channels.h"
 #include "grtc_msgs/estop_t.hpp"
 #include "grtc_msgs/plan_cancel_t.hpp"
@@ -80,14 +81,15 @@ int run(const Options& opt) {
       bus.publish(ch::kEstop, e);
     }
   });
-  bus.subscribe<grtc_msgs::scene_t>(ch::kScene, [&model](const auto& m) { model.onScene(m); });
-  bus.subscribe<grtc_msgs::world_state_t>(ch::kWorldState, [&model](const auto& m) { model.onWorldState(m); });
-  bus.subscribe<grtc_msgs::session_status_t>(ch::kSessionStatus,
-                                             [&model](const auto& m) { model.onSessionStatus(m); });
-  bus.subscribe<grtc_msgs::action_t>(ch::kSuggestion, [&model](const auto& m) { model.onSuggestion(m); });
-  bus.subscribe<grtc_msgs::action_outcome_t>(ch::kActionOutcome,
-                                             [&model](const auto& m) { model.onActionOutcome(m); });
-  bus.subscribe<grtc_msgs::bridge_status_t>(ch::kBridgeStatus, [&model](const auto& m) { model.onBridgeStatus(m); });
+  std::vector<msg::Subscription> subs;
+  subs.push_back(bus.subscribe<grtc_msgs::scene_t>(ch::kScene, [&model](const auto& m) { model.onScene(m); }));
+  subs.push_back(bus.subscribe<grtc_msgs::world_state_t>(ch::kWorldState, [&model](const auto& m) { model.onWorldState(m); }));
+  subs.push_back(bus.subscribe<grtc_msgs::session_status_t>(ch::kSessionStatus,
+                                             [&model](const auto& m) { model.onSessionStatus(m); }));
+  subs.push_back(bus.subscribe<grtc_msgs::action_t>(ch::kSuggestion, [&model](const auto& m) { model.onSuggestion(m); }));
+  subs.push_back(bus.subscribe<grtc_msgs::action_outcome_t>(ch::kActionOutcome,
+                                             [&model](const auto& m) { model.onActionOutcome(m); }));
+  subs.push_back(bus.subscribe<grtc_msgs::bridge_status_t>(ch::kBridgeStatus, [&model](const auto& m) { model.onBridgeStatus(m); }));
   std::signal(SIGINT, onSignal);
   std::signal(SIGTERM, onSignal);
   auto pump = [&bus](int ms) {

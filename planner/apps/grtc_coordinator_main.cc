@@ -14,6 +14,7 @@
 #include "grtc/common/tool_main.h"
 #include "grtc/coordinator/coordinator.h"
 #include "grtc/messaging/bus.h"
+#include "grtc/messaging/lcm_bus.h"
 #include "grtc/planner/actions.h"
 #include "grtc/planner/session_report.h"
 

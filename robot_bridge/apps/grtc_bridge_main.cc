@@ -13,6 +13,7 @@
 #include "grtc/common/stop_signals.h"
 #include "grtc/common/tool_main.h"
 #include "grtc/messaging/bus.h"
+#include "grtc/messaging/lcm_bus.h"
 
 namespace {
 

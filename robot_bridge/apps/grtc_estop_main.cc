@@ -9,6 +9,7 @@
 #include "grtc/common/errors.h"
 #include "grtc/common/tool_main.h"
 #include "grtc/messaging/bus.h"
+#include "grtc/messaging/lcm_bus.h"
 #include "grtc/messaging/channels.h"
 #include "grtc_msgs/estop_t.hpp"
 

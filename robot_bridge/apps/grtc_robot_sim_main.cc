@@ -40,6 +40,7 @@
 #include "grtc/common/stop_signals.h"
 #include "grtc/common/tool_main.h"
 #include "grtc/messaging/bus.h"
+#include "grtc/messaging/lcm_bus.h"
 #include "grtc/messaging/channels.h"
 #include "grtc/messaging/convert.h"
 #include "grtc/sim/scene.h"
@@ -120,9 +121,8 @@ class RobotSim {
       std::fprintf(pose_log_, "# capture_utime_us x_m y_m yaw_rad cmd_vx_mps cmd_vy_mps cmd_wz_rps (mocap '%s', base-frame command held)\n",
                    kRobotBody);
     }
-    bus_.subscribe<grtc_msgs::robot_twist_t>(opt_.twist_channel,
-                                              [this](const grtc_msgs::robot_twist_t& m) { onTwist(m); });
-    bus_.subscribe<grtc_msgs::scene_t>(msg::channel::kScene, [this](const grtc_msgs::scene_t& m) { onScene(m); });
+    subs_.push_back(bus_.subscribe<grtc_msgs::robot_twist_t>(opt_.twist_channel, [this](const auto& m) { onTwist(m); }));
+    subs_.push_back(bus_.subscribe<grtc_msgs::scene_t>(msg::channel::kScene, [this](const auto& m) { onScene(m); }));
   }
   ~RobotSim() {
     if (pose_log_) std::fclose(pose_log_);
@@ -289,6 +289,7 @@ class RobotSim {
   bool violated_ = false;
   std::FILE* pose_log_ = nullptr;
   Stats stats_;
+  std::vector<msg::Subscription> subs_;  ///< last: ends first
 };
 
 int run(const Options& opt) {

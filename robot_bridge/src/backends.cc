@@ -59,7 +59,7 @@ class LcmBackend : public RobotBackend {
     requirePositive(config_.command_valid_s, "--command-valid");
     if (config_.twist_channel.empty() || config_.mocap_channel.empty())
       throw InputError("--twist-channel / --mocap-channel: must not be empty");
-    bus_.subscribe<grtc_msgs::mocap_t>(config_.mocap_channel, [this](const grtc_msgs::mocap_t& m) { onMocap(m); });
+    mocap_sub_ = bus_.subscribe<grtc_msgs::mocap_t>(config_.mocap_channel, [this](const auto& m) { onMocap(m); });
   }
 
   std::string name() const override { return "lcm"; }
@@ -139,6 +139,7 @@ class LcmBackend : public RobotBackend {
   sim::Twist held_{};
   std::optional<grtc_msgs::mocap_t> last_;
   std::map<std::string, BodyPose> frame_;
+  msg::Subscription mocap_sub_;  ///< last: ends before the rest of the backend
 };
 
 }  // namespace

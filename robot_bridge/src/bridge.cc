@@ -54,12 +54,12 @@ Bridge::Bridge(msg::Bus& bus, std::unique_ptr<RobotBackend> backend, BridgeConfi
     : bus_(bus), backend_(std::move(backend)), config_(std::move(config)), limiter_(config_.limits),
       recent_(config_.remembered_execs) {
   validate(config_);
-  bus_.subscribe<grtc_msgs::scene_t>(ch::kScene, [this](const grtc_msgs::scene_t& m) { onScene(m); });
-  bus_.subscribe<grtc_msgs::world_state_t>(ch::kWorldState, [this](const grtc_msgs::world_state_t& m) { onWorldState(m); });
-  bus_.subscribe<grtc_msgs::session_status_t>(ch::kSessionStatus,
-                                              [this](const grtc_msgs::session_status_t& m) { onSessionStatus(m); });
-  bus_.subscribe<grtc_msgs::estop_t>(ch::kEstop, [this](const grtc_msgs::estop_t& m) { onEstop(m); });
-  bus_.subscribe<exec_request_t>(ch::kExecRequest, [this](const exec_request_t& m) { onExecRequest(m); });
+  subs_.push_back(bus_.subscribe<grtc_msgs::scene_t>(ch::kScene, [this](const auto& m) { onScene(m); }));
+  subs_.push_back(bus_.subscribe<grtc_msgs::world_state_t>(ch::kWorldState, [this](const auto& m) { onWorldState(m); }));
+  subs_.push_back(
+      bus_.subscribe<grtc_msgs::session_status_t>(ch::kSessionStatus, [this](const auto& m) { onSessionStatus(m); }));
+  subs_.push_back(bus_.subscribe<grtc_msgs::estop_t>(ch::kEstop, [this](const auto& m) { onEstop(m); }));
+  subs_.push_back(bus_.subscribe<exec_request_t>(ch::kExecRequest, [this](const auto& m) { onExecRequest(m); }));
 }
 
 Bridge::~Bridge() {
@@ -410,7 +410,9 @@ void Bridge::beginIfReady() {
       return;
     }
     if (config_.limits.workspace.empty()) {
-      workspace_ = defaultWorkspace(*scene_, {world_->robot_pose[0], world_->robot_pose[1], world_->robot_pose[2]});
+      const sim::ShelfInterior& shelf = scene_->shelf();
+      workspace_ = defaultWorkspace({shelf.x_min, shelf.x_max, shelf.y_min, shelf.y_max}, scene_->gripperInBase(),
+                                    {world_->robot_pose[0], world_->robot_pose[1], world_->robot_pose[2]});
     } else {
       workspace_ = config_.limits.workspace;
     }

@@ -12,12 +12,10 @@ namespace grtc::bridge {
 
 constexpr double kPi = std::numbers::pi;
 
-Workspace defaultWorkspace(const sim::Scene& scene, const Pose2& start_base, double margin_m) {
+Workspace defaultWorkspace(const Workspace& s, const Pose2& g, const Pose2& start_base, double margin_m) {
   // Every base pose that puts the gripper between 0.3 m in front of the
   // shelf and its back wall with the base turned up to 90 degrees either way
   // (approaches turn the base about the object), and the start.
-  const Pose2& g = scene.gripperInBase();
-  const sim::ShelfInterior& s = scene.shelf();
   Workspace w{start_base.x, start_base.x, start_base.y, start_base.y};
   for (double gx : {s.x_min - 0.3, s.x_max})
     for (double gy : {s.y_min, s.y_max})
@@ -45,7 +43,7 @@ void validate(const SafetyLimits& l) {
                                    l.workspace.x_min, l.workspace.x_max, l.workspace.y_min, l.workspace.y_max));
 }
 
-Refusal checkPlanLimits(const planner::Plan& plan, const SafetyLimits& limits) {
+Refusal checkPlanLimits(const Plan& plan, const SafetyLimits& limits) {
   if (plan.controls.empty()) return {"empty_plan", "no controls"};
   if (plan.controls.size() != plan.durations_s.size()) return {"malformed_plan", "controls and durations differ in number"};
   double total = 0;
@@ -53,7 +51,7 @@ Refusal checkPlanLimits(const planner::Plan& plan, const SafetyLimits& limits) {
   // or binary round trip.
   constexpr double kSlack = 1e-9;
   for (size_t i = 0; i < plan.controls.size(); ++i) {
-    const sim::Twist& t = plan.controls[i];
+    const Twist& t = plan.controls[i];
     const double linear = std::hypot(t.vx, t.vy);
     if (linear > limits.max_linear_mps + kSlack)
       return {"twist_limit", fmt::format("control {}: linear speed {:.3f} m/s, limit {:.3f}", i, linear, limits.max_linear_mps)};
@@ -75,9 +73,9 @@ double approach(double from, double to, double max_step) {
 
 }  // namespace
 
-sim::Twist TwistLimiter::next(const sim::Twist& target, double dt_s) {
+Twist TwistLimiter::next(const Twist& target, double dt_s) {
   // Clamp the target first, then ramp: the ramp never overshoots it.
-  sim::Twist goal = target;
+  Twist goal = target;
   const double linear = std::hypot(goal.vx, goal.vy);
   if (linear > limits_.max_linear_mps) {
     const double k = limits_.max_linear_mps / linear;

@@ -2,7 +2,7 @@
 # memq://), and grtc-sim, its thin main.
 add_library(grtc_sim_server src/sim_server.cc)
 target_include_directories(grtc_sim_server PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(grtc_sim_server PUBLIC grtc_messaging PRIVATE nlohmann_json::nlohmann_json)
+target_link_libraries(grtc_sim_server PUBLIC grtc_wire PRIVATE nlohmann_json::nlohmann_json)
 grtc_warnings(grtc_sim_server)
 
 add_executable(grtc-sim ${CMAKE_CURRENT_SOURCE_DIR}/../apps/grtc_sim_main.cc)

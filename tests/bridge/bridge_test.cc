@@ -1,6 +1,6 @@
 // The robot bridge in-process (docs/bridge.md): the state server in bridge
 // mode, the bridge with its sim backend and the test as the coordinator, all
-// on one memq:// LCM, their loops driven from the test.
+// on one in-memory bus (MemoryBus), their loops driven from the test.
 #include <gtest/gtest.h>
 
 #include <chrono>
@@ -14,6 +14,8 @@
 #include "grtc/bridge/safety.h"
 #include "grtc/common/errors.h"
 #include "grtc/messaging/bus.h"
+#include "grtc/messaging/memory_bus.h"
+#include "grtc/messaging/lcm_bus.h"
 #include "grtc/messaging/channels.h"
 #include "grtc/messaging/convert.h"
 #include "grtc/sim_server/sim_server.h"
@@ -55,13 +57,14 @@ double seconds(Clock::duration d) { return std::chrono::duration<double>(d).coun
 class BridgeTest : public ::testing::Test {
  protected:
   void SetUp() override {
-    lcm_ = msg::connect("memq://");
+    lcm_ = std::make_shared<msg::MemoryBus>();
     sim_bus_ = std::make_unique<msg::Bus>(lcm_, "sim-test");
     bridge_bus_ = std::make_unique<msg::Bus>(lcm_, "bridge-test");
     coordinator_ = std::make_unique<msg::Bus>(lcm_, "coordinator-test");
     intruder_ = std::make_unique<msg::Bus>(lcm_, "coordinator-other");
-    coordinator_->subscribe<world_state_t>(ch::kWorldState, [this](const world_state_t& m) { world_ = m; });
-    coordinator_->subscribe<exec_status_t>(ch::kExecStatus, [this](const exec_status_t& m) { statuses_.push_back(m); });
+    subs_.push_back(coordinator_->subscribe<world_state_t>(ch::kWorldState, [this](const world_state_t& m) { world_ = m; }));
+    subs_.push_back(
+        coordinator_->subscribe<exec_status_t>(ch::kExecStatus, [this](const exec_status_t& m) { statuses_.push_back(m); }));
     sim_server::SimServerConfig sc;
     sc.executor = "bridge";
     server_ = std::make_unique<sim_server::SimServer>(*sim_bus_, sim_server::serveSceneFile(kEasy), sc);
@@ -78,7 +81,7 @@ class BridgeTest : public ::testing::Test {
 
   /// The session's heartbeat, as a coordinator sends it at 2 Hz.
   void sessionStatus(msg::Bus& from, const std::string& session_id) {
-    grtc_msgs::session_status_t s;
+    grtc_msgs::session_status_t s{};  // value-initialized: every count 0
     s.session_id = session_id;
     s.state = "guidance";
     s.num_active = 0;
@@ -103,7 +106,7 @@ class BridgeTest : public ::testing::Test {
   void pollFor(double s) { pollUntil([] { return false; }, s); }
 
   exec_request_t request(const std::string& exec_id, const planner::Plan& plan, const std::string& session = "session-1") {
-    exec_request_t r;
+    exec_request_t r{};
     r.session_id = session;
     r.exec_id = exec_id;
     r.label = exec_id;
@@ -128,7 +131,8 @@ class BridgeTest : public ::testing::Test {
 
   double robotX() const { return world_->robot_pose[0]; }
 
-  std::shared_ptr<lcm::LCM> lcm_;
+  std::shared_ptr<msg::MemoryBus> lcm_;
+  std::vector<msg::Subscription> subs_;
   std::unique_ptr<msg::Bus> sim_bus_, bridge_bus_, coordinator_, intruder_;
   std::unique_ptr<sim_server::SimServer> server_;
   std::unique_ptr<Bridge> bridge_;
@@ -205,7 +209,7 @@ TEST_F(BridgeTest, EstopHaltsAtOnceAndLatchesUntilReset) {
   coordinator_->publish(ch::kExecRequest, r);
   pollFor(1.0);
   ASSERT_TRUE(bridge_->executing());
-  grtc_msgs::estop_t stop;
+  grtc_msgs::estop_t stop{};
   stop.command = grtc_msgs::estop_t::COMMAND_ENGAGE;
   stop.reason = "test";
   coordinator_->publish(ch::kEstop, stop);
@@ -227,7 +231,7 @@ TEST_F(BridgeTest, EstopHaltsAtOnceAndLatchesUntilReset) {
   pollFor(0.3);
   EXPECT_EQ(world_->state_id, state);
 
-  grtc_msgs::estop_t reset;
+  grtc_msgs::estop_t reset{};
   reset.command = grtc_msgs::estop_t::COMMAND_RESET;
   coordinator_->publish(ch::kEstop, reset);
   pollFor(0.1);

@@ -1,6 +1,7 @@
-// The typed bus on one in-process memq LCM instance: headers filled on
+// The typed bus on one in-memory bus (MemoryBus): headers filled on
 // publish; every hostile datagram dropped, counted in its category, never
-// handed to a handler; a throwing handler does not stop later messages.
+// handed to a handler; a handler refusing a message (InputError) does not
+// stop later messages, a handler failing otherwise surfaces to the caller.
 // Also the field checks of plan_request_t.
 #include <gtest/gtest.h>
 #include <sys/resource.h>
@@ -14,6 +15,7 @@
 
 #include "grtc/messaging/bus.h"
 #include "grtc/messaging/channels.h"
+#include "grtc/messaging/memory_bus.h"
 #include "grtc/messaging/validate.h"
 
 namespace grtc::msg {
@@ -23,7 +25,7 @@ using Bytes = std::vector<uint8_t>;
 constexpr const char* kChannel = "GRTC_TEST_RESULT";
 
 template <class T>
-Bytes encode(const T& m) {
+Bytes encodeChecked(const T& m) {
   Bytes b(static_cast<size_t>(m.getEncodedSize()));
   EXPECT_EQ(m.encode(b.data(), 0, static_cast<int>(b.size())), static_cast<int>(b.size()));
   return b;
@@ -40,7 +42,7 @@ template <class T, class Grow>
 size_t lengthFieldOffset(const T& m, Grow grow) {
   T bigger = m;
   grow(bigger);
-  const Bytes a = encode(m), b = encode(bigger);
+  const Bytes a = encodeChecked(m), b = encodeChecked(bigger);
   size_t d = 0;
   while (d < a.size() && a[d] == b[d]) ++d;
   EXPECT_GE(d, 3u);
@@ -98,18 +100,16 @@ long maxRssKb() {
 class BusTest : public ::testing::Test {
  protected:
   void SetUp() override {
-    lcm_ = std::make_shared<lcm::LCM>("memq://");
-    ASSERT_TRUE(lcm_->good());
+    lcm_ = std::make_shared<MemoryBus>();
     sender_ = std::make_unique<Bus>(lcm_, "test-sender");
     receiver_ = std::make_unique<Bus>(lcm_, "test-receiver");
-    receiver_->subscribe<grtc_msgs::plan_result_t>(kChannel, [this](const grtc_msgs::plan_result_t& m) {
+    sub_ = receiver_->subscribe<grtc_msgs::plan_result_t>(kChannel, [this](const grtc_msgs::plan_result_t& m) {
       received_.push_back(m);
     });
   }
   /// Dispatches everything queued.
   void drain() {
-    while (lcm_->handleTimeout(0) > 0) {
-    }
+    lcm_->handleAll();
   }
   ChannelCounts counts() { return receiver_->counts()[kChannel]; }
   /// Publishes raw bytes and dispatches them.
@@ -118,8 +118,9 @@ class BusTest : public ::testing::Test {
     drain();
   }
 
-  std::shared_ptr<lcm::LCM> lcm_;
+  std::shared_ptr<MemoryBus> lcm_;
   std::unique_ptr<Bus> sender_, receiver_;
+  Subscription sub_;
   std::vector<grtc_msgs::plan_result_t> received_;
 };
 
@@ -157,14 +158,14 @@ TEST_F(BusTest, WrongFingerprintIsMalformed) {
   grtc_msgs::plan_cancel_t cancel{};
   cancel.header = header(1);
   cancel.request_id = "r";
-  sendRaw(encode(cancel));
+  sendRaw(encodeChecked(cancel));
   EXPECT_EQ(counts().malformed, 1);
   EXPECT_EQ(counts().accepted, 0);
   EXPECT_TRUE(received_.empty());
 }
 
 TEST_F(BusTest, TruncatedEncodingIsMalformed) {
-  const Bytes full = encode(result(1));
+  const Bytes full = encodeChecked(result(1));
   for (size_t cut : {size_t{8}, size_t{9}, full.size() / 2, full.size() - 1}) sendRaw(Bytes(full.begin(), full.begin() + cut));
   Bytes longer = full;
   longer.push_back(0);  // trailing bytes
@@ -178,7 +179,7 @@ TEST_F(BusTest, HugeArrayLengthIsRejectedQuicklyWithoutAllocating) {
   const size_t at = lengthFieldOffset(m, [](grtc_msgs::plan_result_t& r) {
     ++r.num_controls, r.controls.push_back({0, 0, 0}), r.durations_s.push_back(1);
   });
-  Bytes b = encode(m);
+  Bytes b = encodeChecked(m);
   writeInt32(b, at, 0x7fffffff);
 
   // The hardened decoder refuses before resizing: no exception (an unhardened
@@ -198,7 +199,7 @@ TEST_F(BusTest, HugeArrayLengthIsRejectedQuicklyWithoutAllocating) {
 
 TEST_F(BusTest, NegativeLengthsAreMalformed) {
   const grtc_msgs::plan_result_t m = result(1);
-  const Bytes good = encode(m);
+  const Bytes good = encodeChecked(m);
   const size_t controls_at = lengthFieldOffset(m, [](grtc_msgs::plan_result_t& r) {
     ++r.num_controls, r.controls.push_back({0, 0, 0}), r.durations_s.push_back(1);
   });
@@ -223,7 +224,7 @@ TEST_F(BusTest, NegativeLengthsAreMalformed) {
 // lengths; enable this test once it does.
 TEST_F(BusTest, StringLengthMinIntIsMalformed) {
   const grtc_msgs::plan_result_t m = result(1);
-  Bytes b = encode(m);
+  Bytes b = encodeChecked(m);
   writeInt32(b, lengthFieldOffset(m, [](grtc_msgs::plan_result_t& r) { r.failure_reason += "x"; }), INT_MIN);
   sendRaw(b);
   writeInt32(b, 8, INT_MIN);  // header.sender_id
@@ -237,10 +238,10 @@ TEST_F(BusTest, NonFiniteFieldIsInvalid) {
   for (double bad : {std::nan(""), inf, -inf}) {
     grtc_msgs::plan_result_t m = result(1);
     m.planning_time_s = bad;
-    sendRaw(encode(m));
+    sendRaw(encodeChecked(m));
     m = result(2);
     m.controls[1][2] = bad;
-    sendRaw(encode(m));
+    sendRaw(encodeChecked(m));
   }
   EXPECT_EQ(counts().invalid, 6);
   EXPECT_EQ(counts().malformed, 0);
@@ -249,16 +250,16 @@ TEST_F(BusTest, NonFiniteFieldIsInvalid) {
 
 TEST_F(BusTest, RepeatedOrOlderSeqIsDuplicate) {
   grtc_msgs::plan_result_t first = result(5);
-  const Bytes first_bytes = encode(first);
+  const Bytes first_bytes = encodeChecked(first);
   sendRaw(first_bytes);
   sendRaw(first_bytes);  // the same datagram again
   grtc_msgs::plan_result_t older = result(4);
   older.header.utime = first.header.utime - 1000;  // published before the first: a late arrival
-  sendRaw(encode(older));
-  sendRaw(encode(result(0)));  // seq 0 fails header validation first
+  sendRaw(encodeChecked(older));
+  sendRaw(encodeChecked(result(0)));  // seq 0 fails header validation first
   grtc_msgs::plan_result_t next = result(6);
   next.header.utime = first.header.utime + 1000;
-  sendRaw(encode(next));
+  sendRaw(encodeChecked(next));
   EXPECT_EQ(counts().accepted, 2);
   EXPECT_EQ(counts().duplicate, 2);
   EXPECT_EQ(counts().invalid, 1);
@@ -269,24 +270,24 @@ TEST_F(BusTest, RepeatedOrOlderSeqIsDuplicate) {
 
 TEST_F(BusTest, RestartedSenderIsHeardAgain) {
   grtc_msgs::plan_result_t before = result(40);
-  sendRaw(encode(before));
+  sendRaw(encodeChecked(before));
   // Same sender id, seq back at 1, published later: the process restarted.
   grtc_msgs::plan_result_t restarted = result(1);
   restarted.header.utime = before.header.utime + 1000000;
-  sendRaw(encode(restarted));
+  sendRaw(encodeChecked(restarted));
   EXPECT_EQ(counts().accepted, 2);
   EXPECT_EQ(counts().duplicate, 0);
 }
 
-TEST_F(BusTest, ThrowingHandlerIsCountedAsRejectedAndLaterMessagesArrive) {
+TEST_F(BusTest, RefusingHandlerIsCountedAsRejectedAndLaterMessagesArrive) {
   int calls = 0;
   const char* channel = "GRTC_TEST_THROWS";
-  receiver_->subscribe<grtc_msgs::plan_result_t>(channel, [&](const grtc_msgs::plan_result_t& m) {
+  const Subscription sub = receiver_->subscribe<grtc_msgs::plan_result_t>(channel, [&](const grtc_msgs::plan_result_t& m) {
     ++calls;
-    if (m.header.seq == 1) throw std::runtime_error("handler refused it");
+    if (m.header.seq == 1) throw InputError("handler refused it");
   });
   for (int64_t seq = 1; seq <= 3; ++seq) {
-    const Bytes b = encode(result(seq));
+    const Bytes b = encodeChecked(result(seq));
     ASSERT_TRUE(sender_->publishRaw(channel, b.data(), b.size()));
   }
   drain();
@@ -305,14 +306,14 @@ TEST_F(BusTest, FloodOfGarbageLeavesTheBusWorking) {
       v = static_cast<uint8_t>(x >> 56);
     }
     if (i % 2 && b.size() >= 8) {  // with the right fingerprint
-      const Bytes good = encode(result(1));
+      const Bytes good = encodeChecked(result(1));
       std::copy(good.begin(), good.begin() + 8, b.begin());
     }
     ASSERT_TRUE(sender_->publishRaw(kChannel, b.data(), b.size()));
   }
   drain();
   EXPECT_EQ(counts().malformed + counts().invalid, 500);
-  sendRaw(encode(result(1)));
+  sendRaw(encodeChecked(result(1)));
   EXPECT_EQ(received_.size(), 1u);
 }
 

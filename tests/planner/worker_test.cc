@@ -1,4 +1,4 @@
-// The planning worker on an in-process bus (one shared memq LCM): its plans
+// The planning worker on an in-process bus (one shared MemoryBus): its plans
 // equal the in-process plans for the same subproblem and seed; it answers only
 // its own requests, holds requests for a scene it has not seen, cancels,
 // re-publishes answered requests, refuses bad requests, and shrugs off
@@ -13,6 +13,8 @@
 #include <vector>
 
 #include "grtc/messaging/bus.h"
+#include "grtc/messaging/memory_bus.h"
+#include "grtc/messaging/lcm_bus.h"
 #include "grtc/messaging/channels.h"
 #include "grtc/messaging/convert.h"
 #include "grtc/planner/subproblem.h"
@@ -89,12 +91,12 @@ class WorkerTest : public ::testing::Test {
     worker = std::make_unique<worker::Worker>(*worker_bus, kWorkerId, config);
     if (!subscribed) {
       subscribed = true;
-      test_bus.subscribe<plan_result_t>(channel::kPlanResult, [this](const plan_result_t& m) { results.push_back(m); });
-      test_bus.subscribe<worker_heartbeat_t>(channel::kWorkerHeartbeat, [this](const worker_heartbeat_t& m) {
+      subs.push_back(test_bus.subscribe<plan_result_t>(channel::kPlanResult, [this](const plan_result_t& m) { results.push_back(m); }));
+      subs.push_back(test_bus.subscribe<worker_heartbeat_t>(channel::kWorkerHeartbeat, [this](const worker_heartbeat_t& m) {
         if (m.worker_id == kWorkerId) heartbeats.push_back(m);
-      });
-      test_bus.subscribe<grtc_msgs::plan_progress_t>(channel::kPlanProgress,
-                                                     [this](const grtc_msgs::plan_progress_t& m) { progress.push_back(m); });
+      }));
+      subs.push_back(test_bus.subscribe<grtc_msgs::plan_progress_t>(channel::kPlanProgress,
+                                                     [this](const grtc_msgs::plan_progress_t& m) { progress.push_back(m); }));
     }
   }
 
@@ -113,7 +115,7 @@ class WorkerTest : public ::testing::Test {
   }
 
   void publishScene(const TestScene& s) {
-    grtc_msgs::scene_t m;
+    grtc_msgs::scene_t m{};
     m.scene_id = s.id;
     m.name = s.name;
     m.mjcf = s.mjcf;
@@ -175,7 +177,8 @@ class WorkerTest : public ::testing::Test {
     EXPECT_EQ(m.propagations, local.stats.propagations);
   }
 
-  std::shared_ptr<lcm::LCM> lcm = msg::connect("memq://");
+  std::shared_ptr<msg::MemoryBus> lcm = std::make_shared<msg::MemoryBus>();
+  std::vector<msg::Subscription> subs;
   msg::Bus test_bus{lcm, "test-coordinator"};
   std::unique_ptr<msg::Bus> worker_bus;
   std::unique_ptr<worker::Worker> worker;
@@ -303,7 +306,7 @@ TEST_F(WorkerTest, CancelStopsALongRequestQuickly) {
   // id while busy: ignored. A cancel addressed to another worker: ignored.
   publish(req);
   publish(request(sub, hard, "s/0/reach/second"));
-  grtc_msgs::plan_cancel_t other;
+  grtc_msgs::plan_cancel_t other{};
   other.session_id = "session-1";
   other.request_id = "s/0/reach/long";
   other.worker_id = "worker-someone-else";
@@ -314,7 +317,7 @@ TEST_F(WorkerTest, CancelStopsALongRequestQuickly) {
   EXPECT_FALSE(hasResult("s/0/reach/long"));
   EXPECT_FALSE(hasResult("s/0/reach/second"));
 
-  grtc_msgs::plan_cancel_t cancel;
+  grtc_msgs::plan_cancel_t cancel{};
   cancel.session_id = "session-1";
   cancel.request_id = "s/0/reach/long";
   cancel.worker_id = kWorkerId;
@@ -454,7 +457,7 @@ TEST_F(WorkerTest, SceneWithAWrongIdIsDropped) {
   TestScene forged = easy;
   forged.id = "0123456789abcdef";
   publishScene(forged);
-  grtc_msgs::scene_t broken;
+  grtc_msgs::scene_t broken{};
   broken.mjcf = "<mujoco><worldbody><geom type='nonsense'/></worldbody></mujoco>";
   broken.scene_id = msg::sceneIdOf(broken.mjcf);
   broken.name = "broken.xml";

@@ -1,4 +1,4 @@
-// The state server in-process: one memq:// LCM shared by the server's bus and
+// The state server in-process: one in-memory bus (MemoryBus) shared by the server's bus and
 // the test's "coordinator" bus, the server's loop driven from the test.
 #include <gtest/gtest.h>
 #include <unistd.h>
@@ -12,6 +12,8 @@
 
 #include "grtc/common/errors.h"
 #include "grtc/messaging/bus.h"
+#include "grtc/messaging/memory_bus.h"
+#include "grtc/messaging/lcm_bus.h"
 #include "grtc/messaging/channels.h"
 #include "grtc/messaging/convert.h"
 #include "grtc/planner/plan.h"
@@ -59,27 +61,27 @@ planner::Plan crashPlan() {
 
 struct Event {
   enum Kind { kScene, kState, kStatus } kind;
-  size_t index;
+  size_t index{};
 };
 
 class SimServerTest : public ::testing::Test {
  protected:
   void SetUp() override {
-    lcm_ = msg::connect("memq://");
+    lcm_ = std::make_shared<msg::MemoryBus>();
     server_bus_ = std::make_unique<msg::Bus>(lcm_, "sim-test");
     client_ = std::make_unique<msg::Bus>(lcm_, "coordinator-test");
-    client_->subscribe<scene_t>(msg::channel::kScene, [this](const scene_t& m) {
+    subs_.push_back(client_->subscribe<scene_t>(msg::channel::kScene, [this](const scene_t& m) {
       scenes_.push_back(m);
       events_.push_back({Event::kScene, scenes_.size() - 1});
-    });
-    client_->subscribe<world_state_t>(msg::channel::kWorldState, [this](const world_state_t& m) {
+    }));
+    subs_.push_back(client_->subscribe<world_state_t>(msg::channel::kWorldState, [this](const world_state_t& m) {
       states_.push_back(m);
       events_.push_back({Event::kState, states_.size() - 1});
-    });
-    client_->subscribe<exec_status_t>(msg::channel::kExecStatus, [this](const exec_status_t& m) {
+    }));
+    subs_.push_back(client_->subscribe<exec_status_t>(msg::channel::kExecStatus, [this](const exec_status_t& m) {
       statuses_.push_back(m);
       events_.push_back({Event::kStatus, statuses_.size() - 1});
-    });
+    }));
     dir_ = fs::temp_directory_path() / ("grtc_sim_server_test_" + std::to_string(getpid()));
     fs::create_directories(dir_);
   }
@@ -110,7 +112,7 @@ class SimServerTest : public ::testing::Test {
   void pollFor(double s) { pollUntil([] { return false; }, s); }
 
   exec_request_t request(const std::string& exec_id, int64_t start_state_id, const planner::Plan& plan) {
-    exec_request_t r;
+    exec_request_t r{};
     r.session_id = "session-1";
     r.exec_id = exec_id;
     r.label = "test " + exec_id;
@@ -145,7 +147,8 @@ class SimServerTest : public ::testing::Test {
     return planner::resimulate(world, msg::snapshotOf(start, *scene), plan, [](const sim::World&) { return false; });
   }
 
-  std::shared_ptr<lcm::LCM> lcm_;
+  std::shared_ptr<msg::MemoryBus> lcm_;
+  std::vector<msg::Subscription> subs_;
   std::unique_ptr<msg::Bus> server_bus_, client_;
   std::unique_ptr<SimServer> server_;
   std::vector<scene_t> scenes_;

@@ -1,7 +1,7 @@
 // The whole distributed system in one process, for tests: the state server,
 // two workers and (when a test starts one) a coordinator, each on a msg::Bus
-// of its own (its own sender id) over one shared memq:// LCM, all driven from
-// the test's one loop (memq: handle() from one thread only). The test's own
+// of its own (its own sender id) over one shared in-memory bus (MemoryBus), all
+// driven from the test's one loop (handle() from one thread only). The test's own
 // bus (test_bus_, sender "test-console") records every session status.
 #pragma once
 
@@ -17,6 +17,8 @@
 
 #include "grtc/coordinator/coordinator.h"
 #include "grtc/messaging/bus.h"
+#include "grtc/messaging/memory_bus.h"
+#include "grtc/messaging/lcm_bus.h"
 #include "grtc/messaging/channels.h"
 #include "grtc/sim_server/sim_server.h"
 #include "grtc/worker/worker.h"
@@ -31,7 +33,7 @@ class InProcessSystem : public ::testing::Test {
   /// Starts the server on `scene_file` and two workers; session logs go to a
   /// fresh directory named after `label`, the process and the test.
   void startSystem(const std::string& scene_file, const std::string& label) {
-    lcm_ = msg::connect("memq://");
+    lcm_ = std::make_shared<msg::MemoryBus>();
     dir_ = std::filesystem::path(testing::TempDir()) /
            (label + "_" + std::to_string(getpid()) + "_" +
             ::testing::UnitTest::GetInstance()->current_test_info()->name());
@@ -45,8 +47,8 @@ class InProcessSystem : public ::testing::Test {
       workers_.push_back(std::make_unique<worker::Worker>(*worker_buses_.back(), id));
     }
     test_bus_ = std::make_unique<msg::Bus>(lcm_, "test-console");
-    test_bus_->subscribe<grtc_msgs::session_status_t>(
-        msg::channel::kSessionStatus, [this](const grtc_msgs::session_status_t& s) { statuses_.push_back(s); });
+    subs_.push_back(test_bus_->subscribe<grtc_msgs::session_status_t>(
+        msg::channel::kSessionStatus, [this](const grtc_msgs::session_status_t& s) { statuses_.push_back(s); }));
     sim_->start();
   }
 
@@ -77,8 +79,8 @@ class InProcessSystem : public ::testing::Test {
   /// One turn of every component: what is on the bus (the handlers of every
   /// Bus run here), then the server's execution slice and every timer.
   void turn() {
-    if (lcm_->handleTimeout(20) > 0)
-      for (int i = 0; i < 50 && lcm_->handleTimeout(0) > 0; ++i) {
+    if (lcm_->handle(20) > 0)
+      for (int i = 0; i < 50 && lcm_->handle(0) > 0; ++i) {
       }
     sim_->poll(0);
     for (auto& w : workers_) w->tick();
@@ -103,7 +105,8 @@ class InProcessSystem : public ::testing::Test {
     return finished;
   }
 
-  std::shared_ptr<lcm::LCM> lcm_;
+  std::shared_ptr<msg::MemoryBus> lcm_;
+  std::vector<msg::Subscription> subs_;
   std::filesystem::path dir_;
   std::unique_ptr<msg::Bus> sim_bus_, coordinator_bus_, test_bus_;
   std::vector<std::unique_ptr<msg::Bus>> worker_buses_;

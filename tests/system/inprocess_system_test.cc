@@ -53,8 +53,8 @@ class InProcessSystemTest : public test::InProcessSystem {
   void SetUp() override {
     startSystem(kScene, "grtc_inprocess");
     start_ = sim_->snapshot();
-    test_bus_->subscribe<grtc_msgs::action_t>(
-        msg::channel::kSuggestion, [this](const grtc_msgs::action_t& a) { suggestions_.push_back(a); });
+    subs_.push_back(test_bus_->subscribe<grtc_msgs::action_t>(
+        msg::channel::kSuggestion, [this](const grtc_msgs::action_t& a) { suggestions_.push_back(a); }));
   }
 
   coordinator::CoordinatorConfig coordinatorConfig(const std::string& source, const std::string& session_id) {

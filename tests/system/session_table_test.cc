@@ -77,7 +77,7 @@ void copyWithoutFinalStatus(const std::string& from, const std::string& to) {
   ASSERT_TRUE(in.good() && out.good());
   while (const lcm::LogEvent* e = in.readNextEvent()) {
     if (e->channel == msg::channel::kSessionStatus) {
-      grtc_msgs::session_status_t s;
+      grtc_msgs::session_status_t s{};
       if (s.decode(e->data, 0, e->datalen) > 0 && (s.state == "succeeded" || s.state == "failed")) break;
     }
     lcm::LogEvent copy = *e;
@@ -90,7 +90,7 @@ int runCommand(const std::string& command, std::string& out) {
   FILE* p = popen(command.c_str(), "r");
   if (!p) return -1;
   std::array<char, 4096> buf{};
-  size_t n;
+  size_t n{};
   while ((n = fread(buf.data(), 1, buf.size(), p)) > 0) out.append(buf.data(), n);
   const int status = pclose(p);
   return WIFEXITED(status) ? WEXITSTATUS(status) : -1;

@@ -124,6 +124,7 @@ struct Coordinator::Impl {
   std::vector<std::string> last_subproblem_workers;
 
   std::unique_ptr<planner::ActionSource> source;
+  std::vector<msg::Subscription> subs;  ///< last: ends before the state it feeds
 
   void note(const std::string& line) {
     if (config.verbose) spdlog::info("{}", line);
@@ -783,17 +784,17 @@ Coordinator::Coordinator(msg::Bus& bus, CoordinatorConfig config) : impl_(std::m
   else
     c.source = planner::makeActionSource(c.config.source, c.config.session.seed);
   const std::string dir = c.config.log_dir.empty() ? msg::defaultLogDir() : c.config.log_dir;
-  c.log = std::make_unique<msg::SessionLog>(bus.lcm(), dir + "/" + c.session_id + ".lcmlog");
-  bus.subscribe<grtc_msgs::scene_t>(ch::kScene, [&c](const auto& m) { c.onScene(m); });
-  bus.subscribe<grtc_msgs::world_state_t>(ch::kWorldState, [&c](const auto& m) { c.onWorldState(m); });
-  bus.subscribe<grtc_msgs::worker_heartbeat_t>(ch::kWorkerHeartbeat, [&c](const auto& m) { c.onHeartbeat(m); });
-  bus.subscribe<grtc_msgs::plan_result_t>(ch::kPlanResult, [&c](const auto& m) { c.onResult(m); });
-  bus.subscribe<grtc_msgs::plan_progress_t>(ch::kPlanProgress, [&c](const auto& m) { c.onProgress(m); });
-  bus.subscribe<grtc_msgs::exec_status_t>(ch::kExecStatus, [&c](const auto& m) { c.onExecStatus(m); });
+  c.log = std::make_unique<msg::SessionLog>(bus.raw(), dir + "/" + c.session_id + ".lcmlog", bus.clock());
+  c.subs.push_back(bus.subscribe<grtc_msgs::scene_t>(ch::kScene, [&c](const auto& m) { c.onScene(m); }));
+  c.subs.push_back(bus.subscribe<grtc_msgs::world_state_t>(ch::kWorldState, [&c](const auto& m) { c.onWorldState(m); }));
+  c.subs.push_back(bus.subscribe<grtc_msgs::worker_heartbeat_t>(ch::kWorkerHeartbeat, [&c](const auto& m) { c.onHeartbeat(m); }));
+  c.subs.push_back(bus.subscribe<grtc_msgs::plan_result_t>(ch::kPlanResult, [&c](const auto& m) { c.onResult(m); }));
+  c.subs.push_back(bus.subscribe<grtc_msgs::plan_progress_t>(ch::kPlanProgress, [&c](const auto& m) { c.onProgress(m); }));
+  c.subs.push_back(bus.subscribe<grtc_msgs::exec_status_t>(ch::kExecStatus, [&c](const auto& m) { c.onExecStatus(m); }));
   if (c.config.executor == "bridge")
-    bus.subscribe<grtc_msgs::bridge_status_t>(ch::kBridgeStatus, [&c](const auto& m) { c.onBridgeStatus(m); });
-  bus.subscribe<grtc_msgs::action_t>(ch::kAction, [&c](const auto& m) { c.onAction(m); });
-  bus.subscribe<grtc_msgs::plan_cancel_t>(ch::kPlanCancel, [&c](const auto& m) { c.onCancel(m); });
+    c.subs.push_back(bus.subscribe<grtc_msgs::bridge_status_t>(ch::kBridgeStatus, [&c](const auto& m) { c.onBridgeStatus(m); }));
+  c.subs.push_back(bus.subscribe<grtc_msgs::action_t>(ch::kAction, [&c](const auto& m) { c.onAction(m); }));
+  c.subs.push_back(bus.subscribe<grtc_msgs::plan_cancel_t>(ch::kPlanCancel, [&c](const auto& m) { c.onCancel(m); }));
   c.note(fmt::format("session {}: source {}, log {}", c.session_id, c.config.source, c.log->path()));
 }
 

@@ -56,31 +56,23 @@ Worker::Worker(msg::Bus& bus, std::string id, WorkerConfig config)
       id_(std::move(id)),
       config_(config),
       host_(msg::hostName()),
-      pid_(static_cast<int>(getpid())),
-      alive_(std::make_shared<int>(0)) {
+      pid_(static_cast<int>(getpid())) {
   validate(config_);
   if (id_.empty()) throw InputError("worker id: empty");
   if (id_.size() > msg::MessageLimits::kMaxId)
     throw InputError(fmt::format("worker id: {} bytes, at most {}", id_.size(), msg::MessageLimits::kMaxId));
-  const std::weak_ptr<int> alive = alive_;
-  bus_.subscribe<grtc_msgs::scene_t>(channel::kScene, [this, alive](const grtc_msgs::scene_t& m) {
-    if (!alive.expired()) onScene(m);
-  });
-  bus_.subscribe<plan_request_t>(channel::kPlanRequest, [this, alive](const plan_request_t& m) {
-    if (!alive.expired()) onRequest(m, {});
-  });
-  bus_.subscribe<grtc_msgs::margined_plan_request_t>(
-      channel::kPlanRequestMargined, [this, alive](const grtc_msgs::margined_plan_request_t& m) {
-        if (!alive.expired()) onRequest(m.request, msg::marginsOf(m));
-      });
-  bus_.subscribe<grtc_msgs::plan_cancel_t>(channel::kPlanCancel, [this, alive](const grtc_msgs::plan_cancel_t& m) {
-    if (!alive.expired()) onCancel(m);
-  });
+  subs_.push_back(bus_.subscribe<grtc_msgs::scene_t>(channel::kScene, [this](const auto& m) { onScene(m); }));
+  subs_.push_back(
+      bus_.subscribe<plan_request_t>(channel::kPlanRequest, [this](const auto& m) { onRequest(m, {}); }));
+  subs_.push_back(bus_.subscribe<grtc_msgs::margined_plan_request_t>(
+      channel::kPlanRequestMargined, [this](const auto& m) { onRequest(m.request, msg::marginsOf(m)); }));
+  subs_.push_back(
+      bus_.subscribe<grtc_msgs::plan_cancel_t>(channel::kPlanCancel, [this](const auto& m) { onCancel(m); }));
 }
 
 Worker::~Worker() {
+  subs_.clear();  // nothing more is delivered to this worker
   shutdown();
-  alive_.reset();
 }
 
 bool Worker::busy() const {

@@ -98,17 +98,11 @@ SimServer::SimServer(msg::Bus& bus, ServedScene scene, SimServerConfig config)
   committed_ = msg::worldStateOf(*world_, scene_.scene_id, state_id_, config_.source);
   resumed_ = loadStateFile();
   if (!config_.state_file.empty()) saveStateFile(/*throw_on_error=*/true);
-  // Bus has no unsubscribe: once this server is gone its handler stays
-  // registered but does nothing.
   if (config_.executor == "sim")
-    bus_.subscribe<exec_request_t>(msg::channel::kExecRequest,
-                                   [this, alive = std::weak_ptr<int>(alive_)](const exec_request_t& req) {
-                                     if (alive.lock()) onExecRequest(req);
-                                   });
-  bus_.subscribe<grtc_msgs::observed_state_t>(
-      msg::channel::kObservedState, [this, alive = std::weak_ptr<int>(alive_)](const grtc_msgs::observed_state_t& m) {
-        if (alive.lock()) onObservedState(m);
-      });
+    subs_.push_back(bus_.subscribe<exec_request_t>(msg::channel::kExecRequest,
+                                                   [this](const exec_request_t& req) { onExecRequest(req); }));
+  subs_.push_back(bus_.subscribe<grtc_msgs::observed_state_t>(
+      msg::channel::kObservedState, [this](const grtc_msgs::observed_state_t& m) { onObservedState(m); }));
 }
 
 SimServer::~SimServer() = default;

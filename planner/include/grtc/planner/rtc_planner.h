@@ -18,6 +18,7 @@
 #include <ompl/base/Goal.h>
 #include <ompl/base/SpaceInformation.h>
 
+#include "grtc/common/problem_limits.h"
 #include "grtc/planner/physics_state_space.h"
 #include "grtc/planner/plan.h"
 #include "grtc/sim/world.h"
@@ -42,8 +43,7 @@ struct PlanningProgress {
   long long tree_motions = 0;  ///< valid propagations, each adds one motion to the tree
 };
 
-/// Largest shelf clearance a plan may ask for (the shelf is 0.584 m wide).
-inline constexpr double kMaxShelfClearanceM = 0.05;
+using grtc::kMaxShelfClearanceM;
 /// Throws InputError unless 0 <= clearance <= kMaxShelfClearanceM.
 void validateShelfClearance(double clearance_m);
 

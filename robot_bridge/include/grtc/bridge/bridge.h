@@ -165,6 +165,7 @@ class Bridge {
   Stats stats_;
   std::string last_refusal_;
   Clock::time_point next_bridge_status_{};
+  std::vector<msg::Subscription> subs_;  ///< last: ends before the rest of the bridge
 };
 
 }  // namespace grtc::bridge

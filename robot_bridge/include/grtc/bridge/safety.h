@@ -4,15 +4,17 @@
 //
 // Plans are refused whole rather than clamped: a plan the planner verified at
 // one speed is a different motion at another.
+//
+// Plain geometry only (library grtc_bridge_safety): no physics, no planner,
+// no bus, so the rules that stop a robot stand on nothing that can fail
+// under them.
 #pragma once
 
 #include <string>
 #include <vector>
 
 #include "grtc/common/angles.h"
-#include "grtc/planner/plan.h"
-#include "grtc/sim/scene.h"
-#include "grtc/sim/world.h"
+#include "grtc/common/motion.h"
 
 namespace grtc::bridge {
 
@@ -24,9 +26,11 @@ struct Workspace {
 };
 
 /// Default workspace: the box holding the base's start pose and every base
-/// pose that puts the gripper in or just in front of the shelf with the base
-/// turned up to 90 degrees, grown by `margin_m`. A lab sets its own.
-Workspace defaultWorkspace(const sim::Scene& scene, const Pose2& start_base, double margin_m = 0.3);
+/// pose that puts the gripper (at `gripper_in_base` in the base frame) in or
+/// just in front of the shelf interior `shelf` with the base turned up to 90
+/// degrees, grown by `margin_m`. A lab sets its own.
+Workspace defaultWorkspace(const Workspace& shelf, const Pose2& gripper_in_base, const Pose2& start_base,
+                           double margin_m = 0.3);
 
 struct SafetyLimits {
   double max_linear_mps = 0.15;    ///< |(vx, vy)|; the planner's push bound is 0.1 per axis (0.141 diagonal)
@@ -47,7 +51,7 @@ struct Refusal {
   std::string detail;
   bool refused() const { return !reason.empty(); }
 };
-Refusal checkPlanLimits(const planner::Plan& plan, const SafetyLimits& limits);
+Refusal checkPlanLimits(const Plan& plan, const SafetyLimits& limits);
 
 /// Ramps the commanded twist towards a target within the acceleration
 /// limits and clamps it within the twist limits.
@@ -55,14 +59,14 @@ class TwistLimiter {
  public:
   explicit TwistLimiter(const SafetyLimits& limits) : limits_(limits) {}
   /// The twist to command for the next `dt_s`, heading for `target`.
-  sim::Twist next(const sim::Twist& target, double dt_s);
+  Twist next(const Twist& target, double dt_s);
   /// An e-stop: the next command starts from zero.
   void reset() { current_ = {}; }
-  const sim::Twist& current() const { return current_; }
+  const Twist& current() const { return current_; }
 
  private:
   const SafetyLimits& limits_;
-  sim::Twist current_{};
+  Twist current_{};
 };
 
 }  // namespace grtc::bridge

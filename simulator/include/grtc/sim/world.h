@@ -14,17 +14,13 @@
 #include <vector>
 
 #include "grtc/common/angles.h"
+#include "grtc/common/motion.h"
 #include "grtc/sim/grasp.h"
 #include "grtc/sim/scene.h"
 
 namespace grtc::sim {
 
-/// A world-frame base twist: m/s, m/s, rad/s.
-struct Twist {
-  double vx = 0.0;
-  double vy = 0.0;
-  double wz = 0.0;
-};
+using grtc::Twist;  ///< a world-frame base twist (common/motion.h)
 
 /// Why a state is invalid. Names are stable: results and logs report them.
 enum class Violation {

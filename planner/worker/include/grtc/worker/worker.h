@@ -117,7 +117,7 @@ class Worker {
   std::deque<std::pair<std::string, std::shared_ptr<const sim::Scene>>> scenes_;  ///< most recent first
   std::deque<std::string> bad_scenes_;  ///< ids refused once (logged once)
   std::deque<grtc_msgs::plan_result_t> results_;  ///< newest last
-  std::shared_ptr<int> alive_;  ///< handlers hold a weak_ptr: no calls into a destroyed Worker
+  std::vector<msg::Subscription> subs_;  ///< last: ends before the rest of the worker
 };
 
 }  // namespace grtc::worker

@@ -154,7 +154,7 @@ class SimServer {
   Stats stats_;
   std::chrono::steady_clock::time_point next_state_pub_, next_scene_pub_;
   int save_failures_ = 0;
-  std::shared_ptr<int> alive_ = std::make_shared<int>(0);  ///< expires with the server (see the subscription)
+  std::vector<msg::Subscription> subs_;  ///< last: ends before the rest of the server
 };
 
 }  // namespace grtc::sim_server

@@ -5,6 +5,9 @@
 
 #include <lcm/lcm-cpp.hpp>
 
+#include "grtc/common/clock.h"
+#include "grtc/messaging/raw_bus.h"
+
 #include <memory>
 #include <string>
 
@@ -17,8 +20,9 @@ std::string defaultLogDir();
 class SessionLog {
  public:
   /// Creates the directory if needed; throws InputError if the file cannot be opened.
-  SessionLog(lcm::LCM& lcm, const std::string& path);
-  ~SessionLog();
+  /// Events are stamped with their receive time, or `clock`'s wall time
+  /// when the transport gives none (MemoryBus).
+  SessionLog(RawBus& bus, const std::string& path, const Clock& clock = systemClock());
   SessionLog(const SessionLog&) = delete;
   SessionLog& operator=(const SessionLog&) = delete;
 
@@ -26,13 +30,13 @@ class SessionLog {
   long long events() const { return events_; }
 
  private:
-  void onRaw(const lcm::ReceiveBuffer* rbuf, const std::string& channel);
+  void onRaw(const RawMessage& m);
 
-  lcm::LCM& lcm_;
   std::string path_;
+  const Clock& clock_;
   std::unique_ptr<lcm::LogFile> file_;
-  lcm::Subscription* sub_ = nullptr;
   long long events_ = 0;
+  Subscription sub_;  ///< last: ends before the file closes
 };
 
 }  // namespace grtc::msg

@@ -1,4 +1,4 @@
-#include "grtc/planner/plan.h"
+#include "grtc/sim/plan.h"
 
 #include <fmt/format.h>
 
@@ -9,15 +9,11 @@
 
 #include "grtc/common/errors.h"
 
-namespace grtc::planner {
+namespace grtc::sim {
 
 using nlohmann::json;
 
-double Plan::totalDuration() const {
-  return std::accumulate(durations_s.begin(), durations_s.end(), 0.0);
-}
-
-StateRecord recordState(const sim::World& world) {
+StateRecord recordState(const World& world) {
   StateRecord r;
   r.t_s = world.data()->time;
   r.robot = world.robotPose();
@@ -26,14 +22,14 @@ StateRecord recordState(const sim::World& world) {
   return r;
 }
 
-Resimulation resimulate(sim::World& world, const sim::Snapshot& start, const Plan& plan,
+Resimulation resimulate(World& world, const Snapshot& start, const Plan& plan,
                         const WorldGoalTest& goal) {
   Resimulation out;
   world.restore(start);
   out.states.push_back(recordState(world));
   out.valid = true;
   for (size_t i = 0; i < plan.controls.size(); ++i) {
-    const sim::RolloutResult r = world.applyTwist(plan.controls[i], plan.durations_s[i]);
+    const RolloutResult r = world.applyTwist(plan.controls[i], plan.durations_s[i]);
     out.states.push_back(recordState(world));
     if (!r.valid()) {
       out.valid = false;
@@ -74,7 +70,7 @@ void writePlanFile(const std::string& path, const PlanFileInfo& info, const Plan
   j["timestep_s"] = info.timestep_s;
   j["controls"] = json::array();
   for (size_t i = 0; i < plan.controls.size(); ++i) {
-    const sim::Twist& t = plan.controls[i];
+    const Twist& t = plan.controls[i];
     j["controls"].push_back({{"vx", t.vx}, {"vy", t.vy}, {"wz", t.wz}, {"duration_s", plan.durations_s[i]}});
   }
   j["states"] = json::array();
@@ -115,4 +111,4 @@ Plan readPlanFile(const std::string& path) {
   return plan;
 }
 
-}  // namespace grtc::planner
+}  // namespace grtc::sim

@@ -5,7 +5,7 @@
 #include <cmath>
 #include <vector>
 
-#include "grtc/planner/rtc_planner.h"
+#include "grtc/common/problem_limits.h"
 
 namespace grtc::msg {
 namespace {
@@ -148,7 +148,7 @@ std::string problemIn(const grtc_msgs::margined_plan_request_t& m) {
   if (std::string why = problemIn(request); !why.empty()) return "request." + why;
   // The scene decides how much grasp margin fits (planner::goalFor); these
   // bounds only keep the numbers sane.
-  c.nonNegative(m.shelf_clearance_m, "shelf_clearance_m", planner::kMaxShelfClearanceM);
+  c.nonNegative(m.shelf_clearance_m, "shelf_clearance_m", kMaxShelfClearanceM);
   c.nonNegative(m.grasp_depth_margin_m, "grasp_depth_margin_m", 0.05);
   c.nonNegative(m.grasp_lateral_margin_m, "grasp_lateral_margin_m", 0.05);
   return c.why();

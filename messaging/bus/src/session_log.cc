@@ -18,26 +18,22 @@ std::string defaultLogDir() {
   return std::string(home && *home ? home : ".") + "/.local/state/grtc/sessions";
 }
 
-SessionLog::SessionLog(lcm::LCM& lcm, const std::string& path) : lcm_(lcm), path_(path) {
+SessionLog::SessionLog(RawBus& bus, const std::string& path, const Clock& clock) : path_(path), clock_(clock) {
   std::error_code ec;
   const auto dir = std::filesystem::path(path).parent_path();
   if (!dir.empty()) std::filesystem::create_directories(dir, ec);
   file_ = std::make_unique<lcm::LogFile>(path, "w");
   if (!file_->good()) throw InputError(fmt::format("session log {}: cannot open for writing", path));
-  sub_ = lcm_.subscribe(channel::kAllRegex, &SessionLog::onRaw, this);
+  sub_ = bus.subscribe(channel::kAllRegex, [this](const RawMessage& m) { onRaw(m); });
 }
 
-SessionLog::~SessionLog() {
-  if (sub_) lcm_.unsubscribe(sub_);
-}
-
-void SessionLog::onRaw(const lcm::ReceiveBuffer* rbuf, const std::string& channel) {
+void SessionLog::onRaw(const RawMessage& m) {
   lcm::LogEvent event;
   event.eventnum = events_;
-  event.timestamp = rbuf->recv_utime;
-  event.channel = channel;
-  event.datalen = static_cast<int32_t>(rbuf->data_size);
-  event.data = rbuf->data;
+  event.timestamp = m.recv_utime ? m.recv_utime : clock_.wallUtime();
+  event.channel = std::string(m.channel);
+  event.datalen = static_cast<int32_t>(m.size);
+  event.data = const_cast<void*>(m.data);  // LogFile::writeEvent only reads it
   if (file_->writeEvent(&event) == 0) ++events_;
   // A killed process keeps what it logged up to the last message.
   std::fflush(file_->getFilePtr());
