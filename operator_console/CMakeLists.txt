@@ -1,11 +1,12 @@
-# grtc_console: the operator console's model and map (no terminal, no LCM), the
+# grtc_console: the operator console's model and map (no terminal), its node on the bus, the
 # ncurses TUI and the scripted driver; grtc-console: the process (docs/console.md).
 find_package(Curses REQUIRED)
 
 add_library(grtc_console
   src/console_model.cc
   src/map_view.cc
-  src/script_runner.cc)
+  src/script_runner.cc
+  src/console_node.cc)
 target_include_directories(grtc_console PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(grtc_console PUBLIC grtc_wire grtc_planner grtc_sim fmt::fmt)
 grtc_warnings(grtc_console)

@@ -162,7 +162,7 @@ grtc_cli_test(guide_reaches_easy_beside 0
   ${guide_cli} --scene ${easy} --source heuristic --time-limit 60 --background-reach)
 
 # The planning worker on an in-process memq bus (planner/worker).
-grtc_test(worker_tests planner/worker_test.cc)
+grtc_test(worker_tests planner/worker_test.cc planner/worker_clock_test.cc)
 target_link_libraries(worker_tests PRIVATE grtc_worker)
 
 # The typed bus on one memq LCM instance: headers, defensive decoding, counts.
@@ -243,7 +243,7 @@ grtc_cli_test(coordinator_bad_sample_only --stderr "^grtc-coordinator: .*unknown
 
 # The operator console: model and map without a terminal; the real console in
 # tmux against a real system (udpm port 7790).
-grtc_test(console_tests console/console_model_test.cc console/map_view_test.cc)
+grtc_test(console_tests console/console_model_test.cc console/map_view_test.cc console/console_node_test.cc)
 target_link_libraries(console_tests PRIVATE grtc_console)
 add_test(NAME console_e2e
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/console/console_e2e.sh ${CMAKE_BINARY_DIR} ${GRTC_SOURCE_DIR} 7790)

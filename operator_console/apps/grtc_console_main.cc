@@ -7,28 +7,22 @@
 #include <spdlog/sinks/basic_file_sink.h>
 #include <spdlog/spdlog.h>
 
-#include <csignal>
 #include <fstream>
 #include <iostream>
 
 #include "grtc/common/errors.h"
+#include "grtc/common/stop_signals.h"
 #include "grtc/common/tool_main.h"
 #include "grtc/console/console_model.h"
+#include "grtc/console/console_node.h"
 #include "grtc/console/script_runner.h"
 #include "grtc/console/tui.h"
 #include "grtc/messaging/bus.h"
 #include "grtc/messaging/lcm_bus.h"
-#include "grtc/messaging/channels.h"
-#include "grtc_msgs/estop_t.hpp"
-#include "grtc_msgs/plan_cancel_t.hpp"
 
 namespace {
 
 using namespace grtc;
-namespace ch = msg::channel;
-
-volatile std::sig_atomic_t g_stop = 0;
-void onSignal(int) { g_stop = 1; }
 
 struct Options {
   std::string lcm_url;
@@ -54,56 +48,24 @@ int run(const Options& opt) {
   else
     spdlog::set_level(spdlog::level::off);
 
-  auto lcm = msg::connect(msg::resolveUrl(opt.lcm_url));
-  msg::Bus bus(lcm, msg::instanceId("console"));
+  msg::Bus bus(msg::connect(msg::resolveUrl(opt.lcm_url)), msg::instanceId("console"));
   console::ConsoleOptions copt;
   copt.session_id = opt.session_id;
   copt.snap_dir = opt.snap_dir;
-  console::ConsoleModel model(
-      [&bus](const grtc_msgs::action_t& a) {
-        grtc_msgs::action_t m = a;
-        bus.publish(ch::kAction, m);
-      },
-      [&bus](const std::string& session) {
-        grtc_msgs::plan_cancel_t c{};
-        c.session_id = session;
-        c.request_id = "*";
-        c.reason = "operator";
-        bus.publish(ch::kPlanCancel, c);
-      },
-      copt);
-  model.setEstopSink([&bus](bool engage) {
-    // Sent a few times: LCM is best effort and an e-stop must arrive.
-    for (int i = 0; i < 3; ++i) {
-      grtc_msgs::estop_t e{};
-      e.command = engage ? grtc_msgs::estop_t::COMMAND_ENGAGE : grtc_msgs::estop_t::COMMAND_RESET;
-      e.reason = "operator console";
-      bus.publish(ch::kEstop, e);
-    }
-  });
-  std::vector<msg::Subscription> subs;
-  subs.push_back(bus.subscribe<grtc_msgs::scene_t>(ch::kScene, [&model](const auto& m) { model.onScene(m); }));
-  subs.push_back(bus.subscribe<grtc_msgs::world_state_t>(ch::kWorldState, [&model](const auto& m) { model.onWorldState(m); }));
-  subs.push_back(bus.subscribe<grtc_msgs::session_status_t>(ch::kSessionStatus,
-                                             [&model](const auto& m) { model.onSessionStatus(m); }));
-  subs.push_back(bus.subscribe<grtc_msgs::action_t>(ch::kSuggestion, [&model](const auto& m) { model.onSuggestion(m); }));
-  subs.push_back(bus.subscribe<grtc_msgs::action_outcome_t>(ch::kActionOutcome,
-                                             [&model](const auto& m) { model.onActionOutcome(m); }));
-  subs.push_back(bus.subscribe<grtc_msgs::bridge_status_t>(ch::kBridgeStatus, [&model](const auto& m) { model.onBridgeStatus(m); }));
-  std::signal(SIGINT, onSignal);
-  std::signal(SIGTERM, onSignal);
-  auto pump = [&bus](int ms) {
-    if (g_stop) return;
-    if (!bus.handle(ms)) throw std::runtime_error("LCM receive failed");
+  console::ConsoleNode node(bus, copt);
+  console::ConsoleModel& model = node.model();
+  installStopSignals();
+  auto pump = [&node](int ms) {
+    if (!stopRequested()) node.pump(ms);
   };
 
   if (!scripted) {
-    console::runTui(model, pump, [] { return g_stop != 0; });
+    console::runTui(model, pump, [] { return stopRequested(); });
     return kExitOk;
   }
-  console::ScriptRunner runner(model, pump, std::cout);
+  console::ScriptRunner runner(model, pump, std::cout, [&model] { return model.now(); });
   const int code = opt.use_stdin ? runner.run(std::cin, "stdin") : runner.run(script, opt.script);
-  if (g_stop) return kExitNoSolution;
+  if (stopRequested()) return kExitNoSolution;
   return code;
 }
 

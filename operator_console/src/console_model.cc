@@ -17,9 +17,7 @@
 namespace grtc::console {
 namespace {
 
-double steadySeconds() {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
-}
+double steadySeconds() { return secondsOf(systemClock()); }
 
 std::vector<std::string> words(const std::string& line) {
   std::istringstream in(line);

@@ -43,11 +43,7 @@ int run(const Options& opt) {
   {
     worker::Worker w(bus, id, config);
     spdlog::info("{}: listening on {} (heartbeat {:g} Hz)", id, url, config.heartbeat_hz);
-    while (!stopRequested()) {
-      if (!bus.handle(50) && !stopRequested()) spdlog::warn("{}: LCM reported an error while receiving", id);
-      w.tick();
-    }
-    w.shutdown();
+    msg::runNode(bus, w, stopFlag());  // until SIGINT/SIGTERM: then shutdown()
   }
   fmt::print(stderr, "grtc-worker {}: {}\n", id, bus.countsSummary());
   return kExitOk;

@@ -37,10 +37,6 @@ std::string bounded(std::string s) {
   return s;
 }
 
-double secondsSince(std::chrono::steady_clock::time_point t) {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t).count();
-}
-
 }  // namespace
 
 void validate(const WorkerConfig& c) {
@@ -53,6 +49,7 @@ void validate(const WorkerConfig& c) {
 
 Worker::Worker(msg::Bus& bus, std::string id, WorkerConfig config)
     : bus_(bus),
+      clock_(bus.clock()),
       id_(std::move(id)),
       config_(config),
       host_(msg::hostName()),
@@ -95,11 +92,22 @@ size_t Worker::scenesLoaded() const {
   return scenes_.size();
 }
 
+Clock::duration Worker::step() {
+  tick();
+  std::lock_guard<std::mutex> lock(mutex_);
+  return std::max(Clock::duration::zero(), next_heartbeat_ - clock_.now());
+}
+
+bool Worker::finished() const {
+  std::lock_guard<std::mutex> lock(mutex_);
+  return stopped_;
+}
+
 void Worker::tick() {
   std::lock_guard<std::mutex> lock(mutex_);
   if (stopped_) return;
   reapLocked();
-  if (phase_ == Phase::kWaitingForScene && secondsSince(current_since_) >= config_.scene_wait_s) {
+  if (phase_ == Phase::kWaitingForScene && secondsSince(clock_, current_since_) >= config_.scene_wait_s) {
     spdlog::warn("{}: request {} names scene {}, not received within {:.1f} s", id_, current_.request_id,
                  current_.scene_id, config_.scene_wait_s);
     planner::PlanResult r;
@@ -108,7 +116,7 @@ void Worker::tick() {
     answerLocked(req, r, /*remember=*/false);
     becomeIdleLocked();
   }
-  if (Clock::now() >= next_heartbeat_) heartbeatLocked();
+  if (clock_.now() >= next_heartbeat_) heartbeatLocked();
 }
 
 void Worker::shutdown() {
@@ -201,7 +209,7 @@ void Worker::onRequest(const plan_request_t& m, const planner::ExecutionMargins&
     phase_ = Phase::kWaitingForScene;
     current_ = m;
     current_margins_ = margins;
-    current_since_ = Clock::now();
+    current_since_ = clock_.now();
     heartbeatLocked();
     return;
   }
@@ -253,7 +261,7 @@ void Worker::startLocked(const plan_request_t& req, const planner::ExecutionMarg
   phase_ = Phase::kPlanning;
   current_ = req;
   current_margins_ = margins;
-  current_since_ = Clock::now();
+  current_since_ = clock_.now();
   spdlog::info("{}: started {} ({}, {}, seed {}, limit {:g} s, session {}{})", id_, req.request_id, kindName(req.kind),
                plannerName(req.planner), req.seed, req.time_limit_s, req.session_id,
                margins.any() ? ", margins: " + planner::describe(margins) : "");
@@ -262,13 +270,13 @@ void Worker::startLocked(const plan_request_t& req, const planner::ExecutionMarg
 }
 
 void Worker::plan(plan_request_t req, planner::Subproblem sub, std::shared_ptr<const sim::Scene> scene) {
-  const Clock::time_point t0 = Clock::now();
+  const Clock::time_point t0 = clock_.now();
   sub.config.on_progress = [&](const planner::PlanningProgress& p) {
     grtc_msgs::plan_progress_t m;
     m.session_id = req.session_id;
     m.request_id = req.request_id;
     m.worker_id = id_;
-    m.elapsed_s = secondsSince(t0);
+    m.elapsed_s = secondsSince(clock_, t0);
     m.budget_s = p.budget_s;
     m.propagations = p.propagations;
     m.tree_motions = p.tree_motions;
@@ -286,7 +294,7 @@ void Worker::plan(plan_request_t req, planner::Subproblem sub, std::shared_ptr<c
     r = {};
     r.failure_reason = bounded(std::string("internal_error: ") + e.what());
   }
-  if (!std::isfinite(r.planning_time_s) || r.planning_time_s < 0) r.planning_time_s = secondsSince(t0);
+  if (!std::isfinite(r.planning_time_s) || r.planning_time_s < 0) r.planning_time_s = secondsSince(clock_, t0);
   std::lock_guard<std::mutex> lock(mutex_);
   answerLocked(req, r, /*remember=*/true);
   becomeIdleLocked();
@@ -327,7 +335,7 @@ void Worker::heartbeatLocked() {
   m.requests_done = requests_done_;
   m.bad_messages = bus_.badMessages();
   bus_.publish(channel::kWorkerHeartbeat, m);
-  next_heartbeat_ = Clock::now() + std::chrono::duration_cast<Clock::duration>(
+  next_heartbeat_ = clock_.now() + std::chrono::duration_cast<Clock::duration>(
                                        std::chrono::duration<double>(1.0 / config_.heartbeat_hz));
 }
 

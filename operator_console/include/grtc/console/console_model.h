@@ -16,6 +16,7 @@
 #include <string>
 #include <vector>
 
+#include "grtc/common/clock.h"
 #include "grtc/sim/scene.h"
 #include "grtc_msgs/action_outcome_t.hpp"
 #include "grtc_msgs/action_t.hpp"
@@ -44,8 +45,12 @@ using CancelSink = std::function<void(const std::string& session_id)>;
 /// Called when the operator engages (true) or resets (false) the robot's
 /// e-stop (the app publishes estop_t on GRTC_ESTOP).
 using EstopSink = std::function<void(bool engage)>;
-/// Monotonic seconds (injectable for tests).
+/// Monotonic seconds (injectable for tests; default: the system clock).
 using NowFn = std::function<double()>;
+/// A clock's monotonic time in seconds (a NowFn over a Clock).
+inline double secondsOf(const Clock& clock) {
+  return std::chrono::duration<double>(clock.now().time_since_epoch()).count();
+}
 
 /// A bridge status older than this means the bridge is gone: 6 missed 4 Hz
 /// heartbeats, the same period after which the bridge's own watchdog stops

@@ -35,6 +35,7 @@
 
 #include "grtc/messaging/bus.h"
 #include "grtc/messaging/convert.h"
+#include "grtc/messaging/node_loop.h"
 #include "grtc/planner/subproblem.h"
 #include "grtc/sim/scene.h"
 #include "grtc_msgs/plan_cancel_t.hpp"
@@ -54,9 +55,11 @@ struct WorkerConfig {
 /// Throws InputError naming the field.
 void validate(const WorkerConfig& config);
 
-class Worker {
+class Worker : public msg::Node {
  public:
   /// Subscribes on `bus`; `id` is the worker_id it answers to (non-empty).
+  /// Time (heartbeats, the scene wait, reported elapsed times) is the bus's
+  /// clock; the planner's own budgets run on real time.
   Worker(msg::Bus& bus, std::string id, WorkerConfig config = {});
   /// shutdown().
   ~Worker();
@@ -66,6 +69,11 @@ class Worker {
   /// Heartbeats at the configured rate, the held request's scene time-out,
   /// reaping a finished planning thread. Call after each bus.handle().
   void tick();
+  /// msg::Node: tick(), and the time until the next heartbeat.
+  Clock::duration step() override;
+  /// msg::Node: shutdown().
+  void requestStop() override { shutdown(); }
+  bool finished() const override;
   /// Cancels the current plan (its "cancelled" result is published) and
   /// joins the planning thread. Idempotent; requests after it are ignored.
   void shutdown();
@@ -78,7 +86,6 @@ class Worker {
   size_t scenesLoaded() const;
 
  private:
-  using Clock = std::chrono::steady_clock;
   enum class Phase { kIdle, kWaitingForScene, kPlanning };
 
   void onScene(const grtc_msgs::scene_t& m);
@@ -99,6 +106,7 @@ class Worker {
   void reapLocked();
 
   msg::Bus& bus_;
+  const Clock& clock_;
   const std::string id_;
   const WorkerConfig config_;
   const std::string host_;
