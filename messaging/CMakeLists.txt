@@ -22,7 +22,13 @@ target_include_directories(grtc_wire PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/wire/inc
 target_link_libraries(grtc_wire PUBLIC grtc_bus grtc_planner)
 grtc_warnings(grtc_wire)
 
-# grtc-bus-fuzz: hostile datagrams on every GRTC channel (fault injection).
+# grtc_bus_fuzz (fuzz/): hostile datagrams for every GRTC channel, seeded;
+# grtc-bus-fuzz publishes them (fault injection), tests feed them to nodes.
+add_library(grtc_bus_fuzz fuzz/src/bus_fuzzer.cc fuzz/src/recipes.cc)
+target_include_directories(grtc_bus_fuzz PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/include)
+target_link_libraries(grtc_bus_fuzz PUBLIC grtc_bus)
+grtc_warnings(grtc_bus_fuzz)
+
 add_executable(grtc-bus-fuzz apps/grtc_bus_fuzz_main.cc)
-target_link_libraries(grtc-bus-fuzz PRIVATE grtc_bus CLI11::CLI11)
+target_link_libraries(grtc-bus-fuzz PRIVATE grtc_bus_fuzz CLI11::CLI11)
 grtc_warnings(grtc-bus-fuzz)

@@ -1,7 +1,6 @@
 #include "grtc/replay/session_replay.h"
 
 #include <fmt/format.h>
-#include <lcm/lcm-cpp.hpp>
 
 #include <algorithm>
 #include <cmath>
@@ -14,6 +13,8 @@
 #include "grtc/messaging/bus.h"
 #include "grtc/messaging/channels.h"
 #include "grtc/messaging/convert.h"
+#include "grtc/messaging/dedup.h"
+#include "grtc/messaging/log_bus.h"
 #include "grtc/planner/subproblem.h"
 #include "grtc/sim/scene.h"
 
@@ -85,26 +86,27 @@ class Reader {
     add<grtc_msgs::session_status_t>(ch::kSessionStatus, &Reader::onSessionStatus);
   }
 
-  void read(const lcm::LogEvent& e) {
-    if (r_.events == 0) first_utime_ = e.timestamp;
+  void read(const msg::RawMessage& e) {
+    if (r_.events == 0) first_utime_ = e.recv_utime;
     ++r_.events;
-    const double t = static_cast<double>(e.timestamp - first_utime_) * 1e-6;
+    const double t = static_cast<double>(e.recv_utime - first_utime_) * 1e-6;
     r_.duration_s = std::max(r_.duration_s, t);
     expireWorkers(t);
 
-    ChannelStats& cs = stats_[e.channel];
-    cs.channel = e.channel;
+    const std::string channel(e.channel);
+    ChannelStats& cs = stats_[channel];
+    cs.channel = channel;
     ++cs.messages;
-    const long long size = std::max<int32_t>(e.datalen, 0);
+    const auto size = static_cast<long long>(e.size);
     cs.bytes += size;
     cs.max_bytes = std::max(cs.max_bytes, size);
-    auto it = decoders_.find(e.channel);
+    auto it = decoders_.find(channel);
     if (it == decoders_.end()) {
       ++r_.unknown_channel;
       return;
     }
     cs.type = it->second.type;
-    if (e.datalen < 0 || !e.data) {
+    if (!e.data) {
       ++cs.malformed, ++r_.malformed;
       return;
     }
@@ -133,7 +135,7 @@ class Reader {
  private:
   struct Decoder {
     std::string type;
-    std::function<void(Reader&, const lcm::LogEvent&, ChannelStats&, double)> decode;
+    std::function<void(Reader&, const msg::RawMessage&, ChannelStats&, double)> decode;
   };
 
   void onWorldState(const grtc_msgs::world_state_t& m, const std::string&, double t) {
@@ -146,22 +148,23 @@ class Reader {
   void add(const char* channel, void (Reader::*handler)(const T&, const std::string& channel, double t)) {
     Decoder d;
     d.type = T::getTypeName();
-    d.decode = [handler](Reader& self, const lcm::LogEvent& e, ChannelStats& cs, double t) {
+    d.decode = [handler](Reader& self, const msg::RawMessage& e, ChannelStats& cs, double t) {
       T m;
       std::string why;
-      const msg::DecodeStatus status = msg::decodeChecked(e.data, static_cast<size_t>(e.datalen), m, why);
+      const msg::DecodeStatus status = msg::decodeChecked(e.data, e.size, m, why);
       if (status != msg::DecodeStatus::kOk) {
         if (cs.first_problem.empty()) cs.first_problem = why;
         if (status == msg::DecodeStatus::kMalformed) ++cs.malformed, ++self.r_.malformed;
         else ++cs.invalid, ++self.r_.invalid;
         return;
       }
-      if (!self.seen_.insert(fmt::format("{}\n{}\n{}", e.channel, m.header.sender_id, m.header.seq)).second) {
+      // The live bus's rule (dedup.h): a copy, or a late arrival after a newer one.
+      if (!self.dedup_.fresh(e.channel, m.header)) {
         ++cs.duplicate, ++self.r_.duplicate;
         return;
       }
       ++self.r_.accepted;
-      if (handler) (self.*handler)(m, e.channel, t);
+      if (handler) (self.*handler)(m, std::string(e.channel), t);
     };
     decoders_[channel] = std::move(d);
   }
@@ -321,7 +324,7 @@ class Reader {
   int64_t first_utime_ = 0;
   std::map<std::string, Decoder> decoders_;
   std::map<std::string, ChannelStats> stats_;
-  std::unordered_set<std::string> seen_;  ///< channel, sender, seq
+  msg::Deduplicator dedup_;
   std::map<std::string, std::string> mjcf_;
   std::set<std::string> actions_, result_lines_, cancels_, execs_, exec_final_;
   std::map<std::string, size_t> request_index_;
@@ -415,14 +418,17 @@ ReplayReport replayLog(const std::string& path, const ReplayOptions& options) {
   std::error_code ec;
   if (!std::filesystem::exists(path, ec)) throw InputError(fmt::format("log {}: no such file", path));
   if (!std::filesystem::is_regular_file(path, ec)) throw InputError(fmt::format("log {}: not a regular file", path));
-  lcm::LogFile log(path, "r");
-  if (!log.good()) throw InputError(fmt::format("log {}: cannot open for reading", path));
+  msg::LogBus log(path);
 
   ReplayReport report;
   report.path = path;
   report.replan_requested = options.replan;
   Reader reader(report);
-  while (const lcm::LogEvent* e = log.readNextEvent()) reader.read(*e);
+  {
+    const msg::Subscription every = log.subscribe(".*", [&reader](const msg::RawMessage& e) { reader.read(e); });
+    while (log.handle(0) > 0) {
+    }
+  }
   if (report.events == 0) throw InputError(fmt::format("log {}: no LCM events (not an LCM log file?)", path));
   reader.finish();
   if (!options.replan) return report;
