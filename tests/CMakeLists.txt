@@ -310,3 +310,8 @@ grtc_cli_test(robot_sim_bad_mocap_rate --stderr "^grtc-robot-sim: --mocap-rate m
 grtc_cli_test(robot_sim_bad_timeout --stderr "^grtc-robot-sim: --command-timeout must be a positive number" 2
   ${robot_sim_cli} --scene ${GRTC_SOURCE_DIR}/scenes/easy.xml --command-timeout -1 --lcm-url memq://)
 # --- end grtc-robot-sim tests ------------------------------------------------
+
+# Architecture rules (issue 13): the layers in the link graph, the clock
+# interface and the 500-line limit in the process libraries.
+add_test(NAME architecture_links COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/architecture/check_rules.sh ${GRTC_SOURCE_DIR} links)
+set_tests_properties(architecture_links PROPERTIES TIMEOUT 120 LABELS unit)
