@@ -14,6 +14,7 @@ add_library(grtc_bench STATIC
   worker_pool.cc
   harness_progress.cc
   harness_run.cc
+  ompl_log.cc
   run_command.cc
   harness_report.cc
   figure.cc

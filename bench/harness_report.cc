@@ -12,6 +12,7 @@
 
 #include "approaches.h"
 #include "figure.h"
+#include "ompl_log.h"
 #include "grtc/common/errors.h"
 
 namespace grtc::bench {
@@ -317,6 +318,7 @@ ReportFiles writeReport(const std::string& results_dir, const std::string& out_p
   std::ofstream out(files.markdown_path);
   out << files.markdown;
   if (!out) throw InputError(fmt::format("{}: cannot write", files.markdown_path));
+  files.ompl_logs = writeOmplLogs(results_dir, readResultsFile(results.string()).records);
   return files;
 }
 

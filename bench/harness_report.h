@@ -68,6 +68,7 @@ std::string reportMarkdown(const Report& report, const std::string& figure_png);
 
 struct ReportFiles {
   std::string markdown_path, svg_path, png_path;
+  std::vector<std::string> ompl_logs;  ///< RESULTS_DIR/ompl/*.log (ompl_log.h)
   std::string markdown;
   Report report;
 };

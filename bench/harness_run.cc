@@ -15,6 +15,7 @@
 #include "grtc/common/errors.h"
 #include "grtc/sim/scene.h"
 #include "harness_progress.h"
+#include "ompl_log.h"
 #include "results_file.h"
 #include "worker_pool.h"
 
@@ -389,6 +390,10 @@ HarnessSummary runHarness(const HarnessOptions& o) {
     progress.tick(static_cast<int>(pool.running()));
   }
   progress.close();
+  const std::vector<std::string> ompl_logs =
+      writeOmplLogs(o.out_dir, readResultsFile((fs::path(o.out_dir) / "results.jsonl").string()).records);
+  progress.message(fmt::format("OMPL benchmark logs (ompl_benchmark_statistics reads them): {} experiments in {}",
+                               ompl_logs.size(), (fs::path(o.out_dir) / "ompl").string()));
   progress.message(fmt::format("grtc-bench run: {} recorded ({} successes), {} already there, {} not recorded{}",
                                summary.recorded, summary.successes, summary.already_recorded, summary.unrecorded,
                                summary.unrecorded > 0 ? " (re-run the same command to retry them)" : ""));

@@ -108,10 +108,13 @@ target_link_libraries(background_reach_tests PRIVATE grtc_planner)
 
 # The experiment harness (grtc-bench run / report): the library in-process,
 # its child processes through the real grtc-bench binary.
-grtc_test(harness_tests bench/harness_test.cc)
+grtc_test(harness_tests bench/harness_test.cc bench/ompl_log_test.cc)
 target_link_libraries(harness_tests PRIVATE grtc_bench)
 target_compile_definitions(harness_tests PRIVATE GRTC_BENCH_EXE="$<TARGET_FILE:grtc-bench>")
 add_dependencies(harness_tests grtc-bench)
+add_test(NAME ompl_benchmark_database
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/bench/ompl_log_db_test.sh ${CMAKE_BINARY_DIR} ${GRTC_SOURCE_DIR})
+set_tests_properties(ompl_benchmark_database PROPERTIES TIMEOUT 300 RESOURCE_LOCK system_cores LABELS system)
 grtc_cli_test(bench_run_missing_scenes --stderr "^grtc-bench: --scenes: '/nonexistent' is not a directory" 2 ${bench_cli} run --scenes /nonexistent --out ${GRTC_CLI_OUT}/h)
 grtc_cli_test(bench_run_no_scenes --stderr "^grtc-bench: --scenes: no .xml" 2 ${bench_cli} run --scenes ${CMAKE_CURRENT_SOURCE_DIR}/cli --out ${GRTC_CLI_OUT}/h)
 grtc_cli_test(bench_run_unknown_approach --stderr "^grtc-bench: unknown approach 'nope'" 2 ${bench_cli} run --approaches rrt,nope --out ${GRTC_CLI_OUT}/h)
