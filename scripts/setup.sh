@@ -29,7 +29,32 @@ BUILD_DIR=${GRTC_BUILD_DIR:-build}
 if [[ ! -f "$BUILD_DIR/CMakeCache.txt" ]]; then
   cmake -S . -B "$BUILD_DIR" -DCMAKE_BUILD_TYPE=Release >/dev/null
 fi
-if ! cmake --build "$BUILD_DIR" -j"$(nproc)" >"$BUILD_DIR/build.log" 2>&1; then
+# Progress: the build's percentage and the time so far, as one updating line
+# on a terminal, else a plain line at every tenth (a CI log stays short).
+show_progress() {
+  local start=$SECONDS last_tenth=-1 pct objects=0 line elapsed
+  while IFS= read -r line; do
+    printf '%s\n' "$line" >>"$BUILD_DIR/build.log"
+    [[ $line =~ ^\[\ *([0-9]+)%\] ]] || continue
+    pct=${BASH_REMATCH[1]}
+    [[ $line == *"Building CXX object"* ]] && objects=$((objects + 1))
+    elapsed=$(printf '%d:%02d' $(((SECONDS - start) / 60)) $(((SECONDS - start) % 60)))
+    if [[ -t 1 ]]; then
+      printf '\rsetup: building %3d %% (%d files compiled), %s elapsed ' "$pct" "$objects" "$elapsed"
+    elif ((pct / 10 > last_tenth)); then
+      last_tenth=$((pct / 10))
+      echo "setup: building $pct % ($objects files compiled), $elapsed elapsed"
+    fi
+  done
+  [[ -t 1 ]] && echo
+  return 0
+}
+: >"$BUILD_DIR/build.log"
+set +o pipefail
+cmake --build "$BUILD_DIR" -j"$(nproc)" 2>&1 | show_progress
+status=${PIPESTATUS[0]}
+set -o pipefail
+if ((status != 0)); then
   grep -E -A5 'error|Error' "$BUILD_DIR/build.log" | head -60
   echo "setup: build failed (full log: $BUILD_DIR/build.log)" >&2
   exit 1
