@@ -169,7 +169,7 @@ grtc_test(worker_tests planner/worker_test.cc planner/worker_clock_test.cc)
 target_link_libraries(worker_tests PRIVATE grtc_worker)
 
 # The transports, the typed bus (headers, defensive decoding, counts), the fuzzer.
-grtc_test(bus_tests lcm/bus_test.cc lcm/raw_bus_test.cc lcm/bus_fuzzer_test.cc)
+grtc_test(bus_tests lcm/bus_test.cc lcm/raw_bus_test.cc lcm/bus_fuzzer_test.cc lcm/wire_strings_test.cc)
 target_link_libraries(bus_tests PRIVATE grtc_wire grtc_bus_fuzz)
 grtc_test(common_tests common/clock_test.cc)
 target_link_libraries(common_tests PRIVATE grtc_common)

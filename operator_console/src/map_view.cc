@@ -5,6 +5,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include "grtc/messaging/validate.h"
+
 namespace grtc::console {
 namespace {
 
@@ -27,8 +29,10 @@ class Canvas {
   void attr(int c, int r, CellAttr a) {
     if (inside(c, r)) screen_.attrs[r][c] = a;
   }
-  void text(int r, const std::string& s, CellAttr a = CellAttr::kStatus) {
+  /// Status text holds strings from the wire: escaped here, where every line reaches the screen.
+  void text(int r, const std::string& raw, CellAttr a = CellAttr::kStatus) {
     if (r < 0 || r >= rows_) return;
+    const std::string s = msg::printable(raw);
     for (int c = 0; c < cols_ && c < static_cast<int>(s.size()); ++c) put(c, r, s[c], a);
   }
   Screen take() { return std::move(screen_); }

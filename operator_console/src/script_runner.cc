@@ -88,7 +88,7 @@ int ScriptRunner::run(std::istream& in, const std::string& label) {
         out_ << why << std::endl;
         return 1;
       }
-      out_ << fmt::format("session {}: {}", model_.sessionId(), model_.sessionState()) << std::endl;
+      out_ << msg::printable(fmt::format("session {}: {}", model_.sessionId(), model_.sessionState())) << std::endl;
       continue;
     }
     const bool needs_world = w[0] == "push" || w[0] == "reach" || w[0] == "accept" || w[0] == "snap";
@@ -102,7 +102,7 @@ int ScriptRunner::run(std::istream& in, const std::string& label) {
       if (model_.suggestion() && !model_.suggestionShown()) model_.onCommand("suggest");
     }
     const bool ok = model_.onCommand(line);
-    out_ << model_.message() << std::endl;
+    out_ << msg::printable(model_.message()) << std::endl;
     if (!ok) throw bad(model_.message());
     if (model_.quitRequested()) break;
   }

@@ -3,6 +3,7 @@
 
 #include <algorithm>
 
+#include "grtc/messaging/validate.h"
 #include "grtc/replay/session_replay.h"
 
 namespace grtc::replay {
@@ -20,7 +21,7 @@ std::string statsTable(const ReplayReport& r) {
   out += "|---|---|--:|--:|--:|--:|--:|--:|--:|--:|\n";
   ChannelStats total;
   for (const ChannelStats& c : r.channels) {
-    out += fmt::format("| {} | {} | {} | {} | {} | {} | {} | {:.0f} | {} | {} |\n", c.channel,
+    out += fmt::format("| {} | {} | {} | {} | {} | {} | {} | {:.0f} | {} | {} |\n", msg::printable(c.channel),
                        c.type.empty() ? "(unknown)" : c.type, c.messages, c.malformed, c.invalid, c.duplicate,
                        c.bytes, c.meanBytes(), c.max_bytes, rate(c.messages));
     total.messages += c.messages, total.malformed += c.malformed, total.invalid += c.invalid;
@@ -43,7 +44,7 @@ std::string replanLine(const ReplanOutcome& o) {
                          o.request_id, o.kind, o.reason, o.max_abs_diff, o.recorded_controls, o.replanned_controls);
     case ReplanStatus::kNotReplanned: break;
   }
-  return fmt::format("{} ({}): not replanned ({})", o.request_id, o.kind, o.reason);
+  return fmt::format("{} ({}): not replanned ({})", o.request_id, o.kind, msg::printable(o.reason));
 }
 
 std::string summaryLine(const ReplayReport& r) {
@@ -53,8 +54,8 @@ std::string summaryLine(const ReplayReport& r) {
       r.path, r.events, r.duration_s, r.malformed, r.invalid, r.duplicate, r.unknown_channel, r.scenes.size(),
       r.requests.size(), r.results, r.successes, r.cancels, r.exec_requests, r.workers.size());
   if (r.outcome.seen)
-    out += fmt::format("; outcome: {}{}", r.outcome.state,
-                       r.outcome.failure_reason.empty() ? "" : " (" + r.outcome.failure_reason + ")");
+    out += msg::printable(fmt::format("; outcome: {}{}", r.outcome.state,
+                                      r.outcome.failure_reason.empty() ? "" : " (" + r.outcome.failure_reason + ")"));
   if (r.final_world.seen)
     out += fmt::format("; final world state {}: goal {}{}", r.final_world.state_id,
                        r.final_world.goal_grasped ? "in the gripper" : "not in the gripper",

@@ -169,7 +169,8 @@ class Reader {
     decoders_[channel] = std::move(d);
   }
 
-  void line(double t, const char* what, std::string text) { r_.timeline.push_back({t, what, std::move(text)}); }
+  // Every timeline line holds strings from the wire: escaped once, here (validate.h, printable()).
+  void line(double t, const char* what, const std::string& text) { r_.timeline.push_back({t, what, msg::printable(text)}); }
 
   void onScene(const grtc_msgs::scene_t& m, const std::string&, double t) {
     if (mjcf_.count(m.scene_id)) return;

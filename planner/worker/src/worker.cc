@@ -30,12 +30,9 @@ const char* kindName(int8_t kind) {
 
 const char* plannerName(int8_t planner) { return planner == plan_request_t::PLANNER_RRT ? "rrt" : "kpiece"; }
 
-/// Failure reasons travel in a bounded string (MessageLimits::kMaxText).
-std::string bounded(std::string s) {
-  constexpr size_t kMax = 1000;
-  if (s.size() > kMax) s.resize(kMax);
-  return s;
-}
+/// Failure reasons travel in a bounded string without control characters
+/// (an exception's message may hold anything).
+std::string bounded(const std::string& s) { return msg::sanitizedText(s, 1000); }
 
 }  // namespace
 

@@ -5,6 +5,7 @@
 #pragma once
 
 #include <string>
+#include <string_view>
 
 #include "grtc_msgs/action_outcome_t.hpp"
 #include "grtc_msgs/action_t.hpp"
@@ -40,6 +41,27 @@ struct MessageLimits {
   static constexpr double kMaxSeconds = 1e6;   ///< budgets and durations
   static constexpr double kMaxMagnitude = 1e3; ///< poses (m), twists (m/s)
 };
+
+/// Identifiers on the wire (sender, session, request, worker, exec and scene
+/// ids, object names, hosts, states): at most kMaxId bytes of printable
+/// ASCII without spaces (0x21..0x7e), so an id printed anywhere is what it
+/// looks like. Free text (reasons, labels, names, paths): bounded, and no
+/// control character other than tab and newline (an ESC, a CSI or a carriage
+/// return could rewrite an operator's terminal or forge a log line). These
+/// say why not ("" when fine).
+std::string idProblem(std::string_view s);
+std::string textProblem(std::string_view s);
+
+/// `s` safe to print on a terminal or in a log line: control characters
+/// (tab and newline included), C1 controls and bytes that are not UTF-8
+/// become \xNN; valid UTF-8 otherwise stays. Every string from the wire is
+/// printed through this.
+std::string printable(std::string_view s);
+
+/// `s` cut to `max` bytes with control characters other than tab and
+/// newline replaced by spaces: what a sender puts in a free-text field
+/// (an exception's message, say) so that it passes textProblem().
+std::string sanitizedText(std::string_view s, size_t max = MessageLimits::kMaxText);
 
 /// A session_status_t.state that is an outcome: "succeeded" or "failed".
 inline bool isFinalSessionState(const std::string& state) { return state == "succeeded" || state == "failed"; }
