@@ -4,7 +4,9 @@
 #                     de-duplication, session logs. Needs only LCM and the
 #                     generated types: no planner, no physics.
 #   grtc_wire (wire/) conversions between the planning core's types and the
-#                     messages. Sits above the core (grtc_planner).
+#                     messages; the executors' endpoint of the execution
+#                     protocol (exec_endpoint.h). Sits above the core
+#                     (grtc_planner).
 add_library(grtc_bus
   bus/src/lcm_bus.cc
   bus/src/memory_bus.cc
@@ -17,7 +19,9 @@ target_include_directories(grtc_bus PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/bus/inclu
 target_link_libraries(grtc_bus PUBLIC grtc_lcmtypes grtc_common fmt::fmt spdlog::spdlog)
 grtc_warnings(grtc_bus)
 
-add_library(grtc_wire wire/src/convert.cc)
+add_library(grtc_wire
+  wire/src/convert.cc
+  wire/src/exec_endpoint.cc)
 target_include_directories(grtc_wire PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/wire/include)
 target_link_libraries(grtc_wire PUBLIC grtc_bus grtc_planner)
 grtc_warnings(grtc_wire)

@@ -22,7 +22,8 @@ grtc_warnings(grtc_bridge_safety)
 # --- grtc_bridge: the bridge (backends, the bus-facing loop) ----------------
 add_library(grtc_bridge
   src/backends.cc
-  src/bridge.cc)
+  src/bridge.cc
+  src/bridge_run.cc)
 target_include_directories(grtc_bridge PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(grtc_bridge PUBLIC grtc_bridge_safety grtc_real_world grtc_wire PRIVATE fmt::fmt)
 grtc_warnings(grtc_bridge)

@@ -165,8 +165,9 @@ grtc_cli_test(guide_reaches_easy_beside 0
 grtc_test(worker_tests planner/worker_test.cc)
 target_link_libraries(worker_tests PRIVATE grtc_worker)
 
-# The typed bus on one memq LCM instance: headers, defensive decoding, counts.
-grtc_test(bus_tests lcm/bus_test.cc lcm/raw_bus_test.cc)
+# The typed bus on one memq LCM instance: headers, defensive decoding, counts;
+# the executors' endpoint of the execution protocol on a fake clock.
+grtc_test(bus_tests lcm/bus_test.cc lcm/raw_bus_test.cc lcm/exec_endpoint_test.cc)
 target_link_libraries(bus_tests PRIVATE grtc_wire)
 grtc_test(common_tests common/clock_test.cc)
 target_link_libraries(common_tests PRIVATE grtc_common)
@@ -176,7 +177,7 @@ grtc_test(replay_tests planner/replay_test.cc)
 target_link_libraries(replay_tests PRIVATE grtc_replay)
 
 # The state server (grtc-sim) in-process on one shared memq:// bus.
-grtc_test(sim_server_tests simulator/sim_server_test.cc)
+grtc_test(sim_server_tests simulator/sim_server_test.cc simulator/sim_server_clock_test.cc)
 target_link_libraries(sim_server_tests PRIVATE grtc_sim_server)
 set(sim_cli $<TARGET_FILE:grtc-sim>)
 grtc_cli_test(sim_help 0 ${sim_cli} --help)
@@ -272,7 +273,7 @@ grtc_test(real_world_tests bridge/real_world_test.cc)
 target_link_libraries(real_world_tests PRIVATE grtc_real_world)
 
 # The robot bridge: safety, observed states, the bridge on a memq bus.
-grtc_test(bridge_tests bridge/bridge_test.cc)
+grtc_test(bridge_tests bridge/bridge_test.cc bridge/bridge_clock_test.cc)
 target_link_libraries(bridge_tests PRIVATE grtc_bridge grtc_sim_server)
 set(bridge_cli $<TARGET_FILE:grtc-bridge>)
 grtc_cli_test(bridge_help 0 ${bridge_cli} --help)

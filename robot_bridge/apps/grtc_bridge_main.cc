@@ -14,6 +14,7 @@
 #include "grtc/common/tool_main.h"
 #include "grtc/messaging/bus.h"
 #include "grtc/messaging/lcm_bus.h"
+#include "grtc/messaging/node_loop.h"
 
 namespace {
 
@@ -80,7 +81,7 @@ int run(Options& opt) {
                                                 : std::string("open loop"),
                opt.config.limits.max_linear_mps, opt.config.limits.max_angular_rps, opt.config.limits.max_linear_accel,
                opt.config.watchdog_s);
-  b.run(stopFlag());
+  msg::runNode(bus, b, stopFlag());  // on a signal the robot is braked first
   const auto s = b.stats();
   fmt::print(stderr, "grtc-bridge: stopped: {} executed ({} stopped early), {} refused, {} observations adopted, largest deviation {:.3f} m; {}\n",
              s.executed, s.stopped, s.refused, s.observations, s.max_deviation_m, bus.countsSummary());

@@ -1,7 +1,6 @@
 #include <fmt/format.h>
 #include <spdlog/spdlog.h>
 
-#include <chrono>
 #include <cmath>
 #include <map>
 
@@ -54,7 +53,7 @@ double yawOf(double qw, double qx, double qy, double qz) {
 
 class LcmBackend : public RobotBackend {
  public:
-  LcmBackend(msg::Bus& bus, LcmBackendConfig c) : bus_(bus), config_(std::move(c)) {
+  LcmBackend(msg::Bus& bus, LcmBackendConfig c, const Clock& clock) : bus_(bus), clock_(clock), config_(std::move(c)) {
     requirePositive(config_.mocap_timeout_s, "--mocap-timeout");
     requirePositive(config_.command_valid_s, "--command-valid");
     if (config_.twist_channel.empty() || config_.mocap_channel.empty())
@@ -98,7 +97,7 @@ class LcmBackend : public RobotBackend {
 
   std::string observationProblem() const override {
     if (!last_) return "no mocap frame yet on " + config_.mocap_channel;
-    const double age = (msg::nowUtime() - last_->capture_utime) * 1e-6;
+    const double age = static_cast<double>(clock_.wallUtime() - last_->capture_utime) * 1e-6;
     if (age > config_.mocap_timeout_s) return fmt::format("mocap frame {:.2f} s old", age);
     if (!frame_.count(config_.robot_body)) return "mocap frame without body '" + config_.robot_body + "'";
     for (const std::string& n : objects_)
@@ -133,6 +132,7 @@ class LcmBackend : public RobotBackend {
   }
 
   msg::Bus& bus_;
+  const Clock& clock_;
   LcmBackendConfig config_;
   std::vector<std::string> objects_;
   bool begun_ = false;
@@ -149,7 +149,11 @@ std::unique_ptr<RobotBackend> makeSimBackend(Perturbation perturbation) {
 }
 
 std::unique_ptr<RobotBackend> makeLcmBackend(msg::Bus& bus, LcmBackendConfig config) {
-  return std::make_unique<LcmBackend>(bus, std::move(config));
+  return makeLcmBackend(bus, std::move(config), bus.clock());
+}
+
+std::unique_ptr<RobotBackend> makeLcmBackend(msg::Bus& bus, LcmBackendConfig config, const Clock& clock) {
+  return std::make_unique<LcmBackend>(bus, std::move(config), clock);
 }
 
 }  // namespace grtc::bridge

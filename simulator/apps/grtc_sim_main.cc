@@ -5,8 +5,6 @@
 #include <spdlog/sinks/stdout_color_sinks.h>
 #include <spdlog/spdlog.h>
 
-#include <atomic>
-#include <csignal>
 #include <cstdio>
 
 #include "grtc/common/errors.h"
@@ -14,6 +12,7 @@
 #include "grtc/common/tool_main.h"
 #include "grtc/messaging/bus.h"
 #include "grtc/messaging/lcm_bus.h"
+#include "grtc/messaging/node_loop.h"
 #include "grtc/sim_server/sim_server.h"
 
 namespace {
@@ -41,7 +40,7 @@ int run(Options& opt) {
   spdlog::info("{}: serving scene {} (id {}) at state {}{} on {}; pace {}", id, opt.scene, scene_id,
                server.stateId(), server.resumed() ? " (resumed)" : "", url,
                opt.config.pace > 0 ? fmt::format("{}x real time", opt.config.pace) : std::string("as fast as possible"));
-  server.run(stopFlag());
+  msg::runNode(bus, server, stopFlag());
 
   const auto s = server.stats();
   fmt::print(stderr, "grtc-sim: stopped at state {}: {} executed ({} failed), {} refused, {} repeated; {}\n",

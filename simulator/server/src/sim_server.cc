@@ -13,7 +13,6 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <sstream>
-#include <thread>
 
 #include "grtc/common/errors.h"
 #include "grtc/messaging/channels.h"
@@ -22,9 +21,9 @@
 
 namespace grtc::sim_server {
 
-using Clock = std::chrono::steady_clock;
 using grtc_msgs::exec_request_t;
 using grtc_msgs::exec_status_t;
+using msg::execName;
 
 namespace {
 
@@ -34,18 +33,11 @@ Clock::duration seconds(double s) {
   return std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(s));
 }
 
-std::string stateName(int8_t s) {
-  switch (s) {
-    case exec_status_t::STATE_RUNNING: return "running";
-    case exec_status_t::STATE_DONE: return "done";
-    case exec_status_t::STATE_REFUSED: return "refused";
-    case exec_status_t::STATE_FAILED: return "failed";
-  }
-  return "state " + std::to_string(s);
-}
-
-std::string execName(const std::string& session_id, const std::string& exec_id) {
-  return session_id + "/" + exec_id;
+msg::ExecEndpoint::Config endpointConfig(const SimServerConfig& c) {
+  msg::ExecEndpoint::Config e;
+  e.remembered_execs = c.remembered_execs;
+  e.status_period_s = c.status_period_s;
+  return e;
 }
 
 }  // namespace
@@ -89,7 +81,11 @@ void validate(const SimServerConfig& c) {
 }
 
 SimServer::SimServer(msg::Bus& bus, ServedScene scene, SimServerConfig config)
-    : bus_(bus), scene_(std::move(scene)), config_(std::move(config)), recent_(config_.remembered_execs) {
+    : SimServer(bus, std::move(scene), std::move(config), bus.clock()) {}
+
+SimServer::SimServer(msg::Bus& bus, ServedScene scene, SimServerConfig config, const Clock& clock)
+    : bus_(bus), clock_(clock), scene_(std::move(scene)), config_(std::move(config)),
+      endpoint_(bus, *this, endpointConfig(config_), clock) {
   validate(config_);
   world_ = std::make_unique<sim::World>(scene_.scene);
   scene_msg_.scene_id = scene_.scene_id;
@@ -98,9 +94,7 @@ SimServer::SimServer(msg::Bus& bus, ServedScene scene, SimServerConfig config)
   committed_ = msg::worldStateOf(*world_, scene_.scene_id, state_id_, config_.source);
   resumed_ = loadStateFile();
   if (!config_.state_file.empty()) saveStateFile(/*throw_on_error=*/true);
-  if (config_.executor == "sim")
-    subs_.push_back(bus_.subscribe<exec_request_t>(msg::channel::kExecRequest,
-                                                   [this](const exec_request_t& req) { onExecRequest(req); }));
+  if (config_.executor == "sim") endpoint_.listen();
   subs_.push_back(bus_.subscribe<grtc_msgs::observed_state_t>(
       msg::channel::kObservedState, [this](const grtc_msgs::observed_state_t& m) { onObservedState(m); }));
 }
@@ -109,56 +103,57 @@ SimServer::~SimServer() = default;
 
 sim::Snapshot SimServer::snapshot() const { return sim::Snapshot(committed_.snapshot.begin(), committed_.snapshot.end()); }
 
+SimServer::Stats SimServer::stats() const {
+  Stats s = stats_;
+  s.refused = endpoint_.stats().refused;
+  s.repeated = endpoint_.stats().repeated;
+  return s;
+}
+
 void SimServer::start() {
   started_ = true;
   publishScene();
   publishState();
-  if (interrupted_) publishStatus(*interrupted_);
+  if (interrupted_) endpoint_.publish(*interrupted_);
   interrupted_.reset();
 }
 
-void SimServer::run(const std::atomic<bool>& stop) {
-  if (!started_) start();
-  while (!stop.load()) poll(100);
-}
-
 void SimServer::poll(int timeout_ms) {
-  if (!started_) start();
-  const Clock::duration wait = std::clamp<Clock::duration>(duties(), Clock::duration::zero(),
+  const Clock::duration wait = std::clamp<Clock::duration>(step(), Clock::duration::zero(),
                                                            std::chrono::milliseconds(std::max(timeout_ms, 0)));
-  if (!bus_.dispatch(wait)) std::this_thread::sleep_for(std::chrono::milliseconds(10));
-  duties();
+  bus_.dispatch(wait);  // a transport error is logged by the bus; the caller's loop decides
+  step();
 }
 
-Clock::duration SimServer::duties() {
-  if (active_) advance();
-  Clock::time_point now = Clock::now();
+Clock::time_point SimServer::paceDue() const {
+  return after(endpoint_.inFlight()->started, run_->end_s[run_->next] / config_.pace);
+}
+
+Clock::duration SimServer::step() {
+  if (!started_) start();
+  if (run_) advance();
+  const Clock::time_point now = clock_.now();
   if (config_.scene_period_s > 0 && now >= next_scene_pub_) publishScene();
   if (config_.state_rate_hz > 0 && now >= next_state_pub_) publishState();
 
   Clock::time_point next = now + std::chrono::hours(1);
   if (config_.scene_period_s > 0) next = std::min(next, next_scene_pub_);
   if (config_.state_rate_hz > 0) next = std::min(next, next_state_pub_);
-  if (active_) {
-    if (config_.pace > 0) next = std::min(next, active_->started + seconds(active_->end_s[active_->next] / config_.pace));
-    else next = now;
-  }
-  return std::max(next - Clock::now(), Clock::duration::zero());
+  if (run_) next = config_.pace > 0 ? std::min(next, paceDue()) : now;
+  return std::max(next - clock_.now(), Clock::duration::zero());
 }
 
 void SimServer::publishScene() {
   grtc_msgs::scene_t m = scene_msg_;
   bus_.publish(msg::channel::kScene, m);
-  next_scene_pub_ = Clock::now() + seconds(config_.scene_period_s);
+  next_scene_pub_ = clock_.now() + seconds(config_.scene_period_s);
 }
 
 void SimServer::publishState() {
   grtc_msgs::world_state_t m = committed_;
   bus_.publish(msg::channel::kWorldState, m);
-  if (config_.state_rate_hz > 0) next_state_pub_ = Clock::now() + seconds(1.0 / config_.state_rate_hz);
+  if (config_.state_rate_hz > 0) next_state_pub_ = clock_.now() + seconds(1.0 / config_.state_rate_hz);
 }
-
-void SimServer::publishStatus(exec_status_t status) { bus_.publish(msg::channel::kExecStatus, status); }
 
 void SimServer::commit(const std::string& violation, const std::string& source) {
   ++state_id_;
@@ -168,59 +163,35 @@ void SimServer::commit(const std::string& violation, const std::string& source) 
   saveStateFile(/*throw_on_error=*/false);
 }
 
-void SimServer::refuse(const exec_request_t& req, const std::string& reason, const std::string& detail) {
-  publishStatus(msg::refusalOf(req, reason, state_id_));
-  ++stats_.refused;
-  spdlog::info("exec {} '{}': refused: {} ({})", execName(req.session_id, req.exec_id), req.label, reason, detail);
-}
+// ---- executing (the endpoint's runner) ----
 
-void SimServer::onExecRequest(const exec_request_t& req) {
-  const std::string name = execName(req.session_id, req.exec_id);
-  if (active_ && active_->status.session_id == req.session_id && active_->status.exec_id == req.exec_id) {
-    ++stats_.repeated;
-    publishStatus(active_->status);
-    spdlog::info("exec {} '{}': repeated while running, status re-sent ({}/{} controls)", name, req.label,
-                 active_->status.controls_done, active_->status.controls_total);
-    return;
-  }
-  if (const exec_status_t* done = recent_.recall(req.session_id, req.exec_id)) {
-    ++stats_.repeated;
-    publishStatus(*done);
-    spdlog::info("exec {} '{}': already executed, final status re-sent ({}, state {})", name, req.label,
-                 stateName(done->state), done->result_state_id);
-    return;
-  }
-  if (active_)
-    return refuse(req, "busy", fmt::format("executing {}", execName(active_->status.session_id, active_->status.exec_id)));
+std::optional<msg::ExecRefusal> SimServer::admit(const exec_request_t& req) {
+  if (const auto* busy = endpoint_.inFlight())
+    return msg::ExecRefusal{"busy", fmt::format("executing {}", execName(busy->status.session_id, busy->status.exec_id))};
   if (req.start_state_id != state_id_)
-    return refuse(req, "stale_start", fmt::format("start_state_id {}, current state {}", req.start_state_id, state_id_));
-  if (req.num_controls <= 0) return refuse(req, "empty_plan", "no controls");
+    return msg::ExecRefusal{"stale_start", fmt::format("start_state_id {}, current state {}", req.start_state_id, state_id_)};
+  if (req.num_controls <= 0) return msg::ExecRefusal{"empty_plan", "no controls"};
   if (req.controls.size() != static_cast<size_t>(req.num_controls) ||
       req.durations_s.size() != static_cast<size_t>(req.num_controls))
-    return refuse(req, "malformed_plan", "array lengths differ from num_controls");
-
-  Execution e;
-  e.plan = msg::takePlan(req);
+    return msg::ExecRefusal{"malformed_plan", "array lengths differ from num_controls"};
   double t = 0;
-  for (double d : e.plan.durations_s) e.end_s.push_back(t += d);
+  for (double d : req.durations_s) t += d;
   if (t > config_.max_plan_s)
-    return refuse(req, "plan_too_long", fmt::format("{:.1f} s of motion, at most {:.1f} s", t, config_.max_plan_s));
-  e.label = req.label;
-  e.start_state_id = state_id_;
-  e.status.session_id = req.session_id;
-  e.status.exec_id = req.exec_id;
-  e.status.state = exec_status_t::STATE_RUNNING;
-  e.status.controls_done = 0;
-  e.status.controls_total = req.num_controls;
-  e.status.result_state_id = state_id_;
-  e.started = e.last_status = Clock::now();
+    return msg::ExecRefusal{"plan_too_long", fmt::format("{:.1f} s of motion, at most {:.1f} s", t, config_.max_plan_s)};
+  return std::nullopt;
+}
+
+void SimServer::begin(const exec_request_t& req) {
+  Run r;
+  r.plan = msg::takePlan(req);
+  double t = 0;
+  for (double d : r.plan.durations_s) r.end_s.push_back(t += d);
   // Exactly what the coordinator re-simulated: the published snapshot, then
   // applyTwist per control (planner::resimulate).
   world_->restore(snapshot());
-  spdlog::debug("exec {} '{}': started, {} controls, {:.1f} s of motion, from state {}", name, req.label,
-                req.num_controls, t, state_id_);
-  publishStatus(e.status);
-  active_ = std::move(e);
+  spdlog::debug("exec {} '{}': started, {} controls, {:.1f} s of motion, from state {}",
+                execName(req.session_id, req.exec_id), req.label, req.num_controls, t, state_id_);
+  run_ = std::move(r);
   saveStateFile(/*throw_on_error=*/false);  // records the running execution
 }
 
@@ -238,7 +209,7 @@ void SimServer::onObservedState(const grtc_msgs::observed_state_t& m) {
     return;
   }
   if (m.scene_id != scene_.scene_id) return ignore(fmt::format("scene {} is not {}", m.scene_id, scene_.scene_id));
-  if (active_) return ignore("an execution is running here");
+  if (run_) return ignore("an execution is running here");
   if (m.based_on_state_id != state_id_)
     return ignore(fmt::format("based on state {}, the current state is {}", m.based_on_state_id, state_id_));
   const sim::Snapshot before = snapshot();
@@ -260,53 +231,43 @@ void SimServer::onObservedState(const grtc_msgs::observed_state_t& m) {
 }
 
 void SimServer::advance() {
-  const size_t n = active_->plan.controls.size();
-  const Clock::time_point slice_end = Clock::now() + seconds(config_.slice_s);
-  while (active_->next < n) {
-    Execution& e = *active_;
-    const Clock::time_point now = Clock::now();
-    if (config_.pace > 0 ? now < e.started + seconds(e.end_s[e.next] / config_.pace) : now >= slice_end) break;
-    const size_t i = e.next;
-    const sim::RolloutResult r = world_->applyTwist(e.plan.controls[i], e.plan.durations_s[i]);
-    if (!r.valid()) return finish(exec_status_t::STATE_FAILED, std::string(sim::violationName(r.violation)));
-    e.next = i + 1;
-    e.status.controls_done = static_cast<int32_t>(e.next);
-    if (e.next == n) return finish(exec_status_t::STATE_DONE, "");
+  const size_t n = run_->plan.controls.size();
+  const Clock::time_point slice_end = after(clock_.now(), config_.slice_s);
+  while (run_->next < n) {
+    Run& r = *run_;
+    const Clock::time_point now = clock_.now();
+    if (config_.pace > 0 ? now < paceDue() : now >= slice_end) break;
+    const size_t i = r.next;
+    const sim::RolloutResult result = world_->applyTwist(r.plan.controls[i], r.plan.durations_s[i]);
+    if (!result.valid()) return finish(exec_status_t::STATE_FAILED, std::string(sim::violationName(result.violation)));
+    r.next = i + 1;
+    endpoint_.progress(static_cast<int32_t>(r.next));
+    if (r.next == n) return finish(exec_status_t::STATE_DONE, "");
     if (config_.pace > 0) {
       // Paced: every control's end is a state of its own, published as it comes.
       commit("");
-      e.status.result_state_id = state_id_;
+      endpoint_.progress(static_cast<int32_t>(r.next), state_id_);
     }
   }
   // Progress at most every status_period_s; unchanged progress once a second
   // (a slow paced control still shows the execution alive).
-  Execution& e = *active_;
-  const Clock::time_point now = Clock::now();
-  const Clock::duration since = now - e.last_status;
-  if ((e.status.controls_done != e.published_done && since >= seconds(config_.status_period_s)) ||
-      since >= std::chrono::seconds(1)) {
-    e.last_status = now;
-    e.published_done = e.status.controls_done;
-    publishStatus(e.status);
-  }
+  endpoint_.reportProgress();
 }
 
 void SimServer::finish(int8_t state, const std::string& reason) {
-  Execution e = std::move(*active_);
-  active_.reset();
-  exec_status_t s = e.status;
-  s.state = state;
-  s.reason = reason;
+  const msg::ExecEndpoint::InFlight e = *endpoint_.inFlight();
+  const double motion_s = run_->end_s.back();
+  run_.reset();
+  exec_status_t s = endpoint_.outcome(state, reason);
   s.result_state_id = state_id_ + 1;
-  recent_.remember(s);
-  commit(state == exec_status_t::STATE_FAILED ? reason : "");  // world state first, then the status
-  publishStatus(s);
+  // Remembered first (the state file keeps it), then the world state, then the status.
+  endpoint_.finish(s, [&] { commit(state == exec_status_t::STATE_FAILED ? reason : ""); });
   ++stats_.executed;
-  const double took = std::chrono::duration<double>(Clock::now() - e.started).count();
+  const double took = secondsSince(clock_, e.started);
   const std::string name = execName(s.session_id, s.exec_id);
   if (state == exec_status_t::STATE_DONE) {
     spdlog::info("exec {} '{}': done, {} controls ({:.1f} s of motion) from state {} to state {} in {:.2f} s", name,
-                 e.label, s.controls_total, e.end_s.back(), e.start_state_id, state_id_, took);
+                 e.label, s.controls_total, motion_s, e.start_state_id, state_id_, took);
   } else {
     ++stats_.failed;
     spdlog::info("exec {} '{}': failed: {} during control {}/{}, stopped at state {} (from state {})", name, e.label,
@@ -360,7 +321,7 @@ bool SimServer::loadStateFile() {
       s.controls_done = r.at("controls_done").get<int32_t>();
       s.controls_total = r.at("controls_total").get<int32_t>();
       s.result_state_id = r.at("result_state_id").get<int64_t>();
-      s.header = {"state-file", 1, msg::nowUtime()};  // problemIn() checks one; publish() refills it
+      s.header = {"state-file", 1, clock_.wallUtime()};  // problemIn() checks one; publish() refills it
       if (const std::string why = msg::problemIn(s); !why.empty()) return ignore("recent_execs: " + why);
       recent.push_back(std::move(s));
     }
@@ -376,7 +337,7 @@ bool SimServer::loadStateFile() {
       s.controls_done = r.at("controls_done").get<int32_t>();
       s.controls_total = r.at("controls_total").get<int32_t>();
       s.result_state_id = state_id;
-      s.header = {"state-file", 1, msg::nowUtime()};
+      s.header = {"state-file", 1, clock_.wallUtime()};
       if (const std::string why = msg::problemIn(s); !why.empty()) return ignore("running_exec: " + why);
       recent.push_back(s);
       interrupted_ = s;
@@ -385,7 +346,7 @@ bool SimServer::loadStateFile() {
     state_id_ = state_id;
     committed_ = msg::worldStateOf(*world_, scene_.scene_id, state_id_, config_.source);
     committed_.violation = violation;
-    recent_.assign(std::move(recent));
+    endpoint_.restore(std::move(recent));
   } catch (const std::exception& e) {
     return ignore(fmt::format("malformed ({})", e.what()));
   }
@@ -402,7 +363,7 @@ void SimServer::saveStateFile(bool throw_on_error) {
   const std::string& path = config_.state_file;
   if (path.empty()) return;
   nlohmann::json recent = nlohmann::json::array();
-  for (const auto& s : recent_.all())
+  for (const auto& s : endpoint_.remembered())
     recent.push_back({{"session_id", s.session_id},
                       {"exec_id", s.exec_id},
                       {"state", s.state},
@@ -418,12 +379,12 @@ void SimServer::saveStateFile(bool throw_on_error) {
                             {"violation", committed_.violation},
                             {"snapshot", committed_.snapshot},
                             {"recent_execs", recent}};
-  if (active_)
-    j["running_exec"] = {{"session_id", active_->status.session_id},
-                         {"exec_id", active_->status.exec_id},
-                         {"controls_done", active_->status.controls_done},
-                         {"controls_total", active_->status.controls_total},
-                         {"start_state_id", active_->start_state_id}};
+  if (const msg::ExecEndpoint::InFlight* e = endpoint_.inFlight())
+    j["running_exec"] = {{"session_id", e->status.session_id},
+                         {"exec_id", e->status.exec_id},
+                         {"controls_done", e->status.controls_done},
+                         {"controls_total", e->status.controls_total},
+                         {"start_state_id", e->start_state_id}};
   const std::string text = j.dump() + "\n";
   // Written whole to a temporary in the same directory, then renamed over
   // the old file: a reader (or a restart after a kill) sees one or the other.

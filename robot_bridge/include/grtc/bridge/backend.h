@@ -9,6 +9,7 @@
 
 #include "grtc/bridge/perturbation.h"
 #include "grtc/bridge/real_world.h"
+#include "grtc/common/clock.h"
 #include "grtc/messaging/bus.h"
 #include "grtc/sim/world.h"
 
@@ -50,7 +51,9 @@ struct LcmBackendConfig {
   double mocap_timeout_s = 0.5;      ///< an older frame is not fresh
   double command_valid_s = 0.2;      ///< robot_twist_t.valid_for_s: the driver's own watchdog
 };
-/// The lcm backend: robot_twist_t out, mocap_t in, on `bus`.
+/// The lcm backend: robot_twist_t out, mocap_t in, on `bus`. A mocap frame's
+/// age is its capture_utime against `clock`'s wall time (default: the bus's).
 std::unique_ptr<RobotBackend> makeLcmBackend(msg::Bus& bus, LcmBackendConfig config);
+std::unique_ptr<RobotBackend> makeLcmBackend(msg::Bus& bus, LcmBackendConfig config, const Clock& clock);
 
 }  // namespace grtc::bridge

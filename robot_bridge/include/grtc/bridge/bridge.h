@@ -13,20 +13,25 @@
 // observation before it reports the execution's end: the coordinator then
 // plans from what the robot saw, not from what the planner predicted.
 //
-// Single-threaded like the state server: the owner calls poll() in a loop.
+// A msg::Node, single-threaded like the state server: the owner hands it the
+// bus's messages and calls step() (msg::runNode; tests on a MemoryBus and a
+// FakeClock call both themselves). The request/status protocol is
+// msg::ExecEndpoint's; the bridge is its runner (its safety checks, the
+// backend's execution). Every timeout, rate and pace reads the injected clock.
 #pragma once
 
-#include <atomic>
 #include <chrono>
-#include <deque>
 #include <memory>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "grtc/bridge/backend.h"
 #include "grtc/bridge/safety.h"
+#include "grtc/common/clock.h"
 #include "grtc/messaging/bus.h"
-#include "grtc/messaging/final_statuses.h"
+#include "grtc/messaging/exec_endpoint.h"
+#include "grtc/messaging/node_loop.h"
 #include "grtc/planner/plan.h"
 #include "grtc/sim/world.h"
 #include "grtc_msgs/bridge_status_t.hpp"
@@ -54,13 +59,13 @@ struct BridgeConfig {
   double status_rate_hz = 4.0;      ///< bridge_status_t (the bridge's heartbeat)
   double adopt_timeout_s = 5.0;     ///< the state server must adopt an observation within this
   double resend_s = 0.3;            ///< observation re-sent this often until adopted
-  double slice_s = 0.02;            ///< unpaced: wall time spent executing per poll()
+  double slice_s = 0.02;            ///< unpaced: clock time spent executing per step()
   size_t remembered_execs = 64;     ///< final statuses kept to answer repeated requests
 };
 /// Throws InputError naming the field unless every value is usable.
 void validate(const BridgeConfig& config);
 
-class Bridge {
+class Bridge final : public msg::Node, private msg::ExecEndpoint::Runner {
  public:
   struct Stats {
     long long executed = 0;   ///< plans run to the end or stopped
@@ -71,32 +76,36 @@ class Bridge {
   };
 
   /// Subscribes on `bus` (which must outlive the bridge; one bridge per bus).
-  /// Throws InputError on a bad config.
+  /// Time comes from `clock` (default: the bus's). Throws InputError on a bad config.
   Bridge(msg::Bus& bus, std::unique_ptr<RobotBackend> backend, BridgeConfig config);
-  ~Bridge();
+  Bridge(msg::Bus& bus, std::unique_ptr<RobotBackend> backend, BridgeConfig config, const Clock& clock);
+  ~Bridge() override;
   Bridge(const Bridge&) = delete;
   Bridge& operator=(const Bridge&) = delete;
 
-  /// One turn: dispatches what arrives within `timeout_ms` (less when a tick
-  /// is due), runs due ticks, publishes what is due.
+  /// Does what is due at the clock's now: starts the backend once the scene
+  /// and state are known, runs due ticks, re-sends or gives up an
+  /// observation, publishes the heartbeat. Returns the time until the next
+  /// duty. Never waits.
+  Clock::duration step() override;
+  /// Brakes the robot (a stop signal); the loop ends.
+  void requestStop() override;
+  /// One turn of a loop of its own: dispatches what arrives within
+  /// `timeout_ms` (less when a tick is due), then step().
   void poll(int timeout_ms);
-  void run(const std::atomic<bool>& stop);
 
   bool executing() const { return active_.has_value(); }
   bool estopLatched() const { return estop_latched_; }
   /// The start state was observed and adopted: plans may come.
   bool ready() const { return ready_; }
-  Stats stats() const { return stats_; }
+  Stats stats() const;
   const RobotBackend& backend() const { return *backend_; }
   const std::string& currentSession() const { return session_.id; }
 
  private:
-  using Clock = std::chrono::steady_clock;
-  enum class Phase { kRunning, kSettling, kReporting };
+  enum class Phase { kRunning, kSettling };
+  /// The robot's side of the execution in flight (its status is the endpoint's).
   struct Execution {
-    grtc_msgs::exec_status_t status;  ///< RUNNING while it runs
-    std::string label;
-    int64_t start_state_id = 0;
     planner::Plan plan;
     Phase phase = Phase::kRunning;
     size_t control = 0;            ///< index of the control running
@@ -107,13 +116,16 @@ class Bridge {
     double max_deviation_m = 0;
     std::string max_deviation_body;  ///< "robot" or the object that deviated most
     std::optional<Observation> last_seen;  ///< for the end-of-execution log line
-    Clock::time_point started, last_status;
-    int32_t published_done = 0;
+    Clock::time_point paced_from;  ///< paced: the clock time of plan time 0
+  };
+  /// What admit() worked out, for begin().
+  struct Admitted {
+    planner::Plan plan;
+    sim::Snapshot start;
   };
   /// An observation waiting for the state server to adopt it.
   struct Report {
     grtc_msgs::observed_state_t observation;
-    std::optional<grtc_msgs::exec_status_t> final_status;  ///< sent once adopted (none at start)
     Clock::time_point first_sent, last_sent;
   };
   struct Session {
@@ -122,30 +134,39 @@ class Bridge {
     bool final = false;
   };
 
+  // msg::ExecEndpoint::Runner
+  std::optional<msg::ExecRefusal> admit(const grtc_msgs::exec_request_t& req) override;
+  int64_t currentStateId() const override { return world_ ? world_->state_id : 0; }
+  void begin(const grtc_msgs::exec_request_t& req) override;
+
   void onScene(const grtc_msgs::scene_t& m);
   void onWorldState(const grtc_msgs::world_state_t& m);
   void onSessionStatus(const grtc_msgs::session_status_t& m);
   void onEstop(const grtc_msgs::estop_t& m);
-  void onExecRequest(const grtc_msgs::exec_request_t& req);
-  void refuse(const grtc_msgs::exec_request_t& req, const std::string& reason, const std::string& detail);
   /// "" if the plan is valid in the planner's model and stays in the workspace.
   std::string checkExpected(const sim::Snapshot& start, const planner::Plan& plan, std::string& detail);
 
+  /// The status of the execution in flight (while active_ or its report).
+  const grtc_msgs::exec_status_t& running() const { return endpoint_.inFlight()->status; }
+  std::string runningName() const;
   void beginIfReady();
+  void runDueTicks(Clock::time_point& next);
   void tick();
   void runTick(Execution& e);
   void stop(const std::string& reason);
   void settleTick(Execution& e);
   std::string goalInGripper(const Execution& e) const;
-  void observeAndReport(std::optional<grtc_msgs::exec_status_t> final_status, int64_t based_on);
+  /// Observes and publishes the observation; the final status the endpoint
+  /// holds (none at start) goes out once it is adopted.
+  void observeAndReport(int64_t based_on);
+  /// The held final status, failed for `reason` now (no adopted observation).
+  void failReport(const std::string& reason);
   void serviceReport();
-  void publishStatus(grtc_msgs::exec_status_t status);
   void publishBridgeStatus();
-  /// Time until the next duty.
-  Clock::duration duties();
   bool sessionCurrent(const Clock::time_point& now) const;
 
   msg::Bus& bus_;
+  const Clock& clock_;
   std::unique_ptr<RobotBackend> backend_;
   BridgeConfig config_;
   TwistLimiter limiter_;
@@ -158,12 +179,13 @@ class Bridge {
   Session session_;
   bool estop_latched_ = false;
   bool ready_ = false;
+  msg::ExecEndpoint endpoint_;
+  std::optional<Admitted> admitted_;
   std::optional<Execution> active_;
   std::optional<Report> report_;
-  msg::FinalStatuses recent_;
   int64_t observation_seq_ = 0;
+  int start_complaints_ = 0;  ///< "no observation yet" warnings at start
   Stats stats_;
-  std::string last_refusal_;
   Clock::time_point next_bridge_status_{};
   std::vector<msg::Subscription> subs_;  ///< last: ends before the rest of the bridge
 };

@@ -3,24 +3,25 @@
 // plans sent on GRTC_EXEC_REQUEST, or, with a robot bridge, adopts the states
 // the bridge observes (docs/sim_server.md).
 //
-// Single-threaded: everything (bus handling, execution, publishing) happens in
-// poll(), which the owner calls in a loop (run() does). Execution proceeds in
-// slices between bus turns, so the periodic publishing keeps going while a
-// plan runs. With memq:// the test's subscribers and the server share one
-// lcm::LCM and poll() dispatches both.
+// A msg::Node, single-threaded: the owner hands it the bus's messages and
+// calls step() (msg::runNode does both; tests call them themselves, on a
+// MemoryBus and a FakeClock). Execution proceeds in slices between steps, so
+// the periodic publishing keeps going while a plan runs. The request/status
+// protocol is msg::ExecEndpoint's; the server is its runner (the physics).
+// Time, for every period and pace, comes from the injected clock.
 #pragma once
 
-#include <atomic>
 #include <chrono>
 #include <cstdint>
-#include <deque>
 #include <memory>
 #include <optional>
 #include <string>
 #include <vector>
 
+#include "grtc/common/clock.h"
 #include "grtc/messaging/bus.h"
-#include "grtc/messaging/final_statuses.h"
+#include "grtc/messaging/exec_endpoint.h"
+#include "grtc/messaging/node_loop.h"
 #include "grtc/planner/plan.h"
 #include "grtc/sim/scene.h"
 #include "grtc/sim/world.h"
@@ -57,13 +58,13 @@ struct SimServerConfig {
   std::string executor = "sim";
   size_t remembered_execs = 64; ///< final statuses kept to answer repeated requests
   double max_plan_s = 3600.0;   ///< longer plans (sum of durations) are refused: "plan_too_long"
-  double slice_s = 0.02;        ///< unpaced: wall time spent executing per poll()
+  double slice_s = 0.02;        ///< unpaced: clock time spent executing per step()
   double status_period_s = 0.1; ///< RUNNING statuses at most this often (and once a second without progress)
 };
 /// Throws InputError naming the field unless every value is usable.
 void validate(const SimServerConfig& config);
 
-class SimServer {
+class SimServer final : public msg::Node, private msg::ExecEndpoint::Runner {
  public:
   struct Stats {
     long long executed = 0;  ///< requests accepted and run (done or failed)
@@ -77,21 +78,24 @@ class SimServer {
   /// Subscribes to GRTC_EXEC_REQUEST on `bus` (which must outlive the server;
   /// give each server a bus of its own: a destroyed server's subscription
   /// stays on the bus, inert) and resumes from config.state_file if it holds a state of this scene.
+  /// Time comes from `clock` (default: the bus's).
   /// Throws InputError on a bad config or an unwritable state file.
   SimServer(msg::Bus& bus, ServedScene scene, SimServerConfig config = {});
-  ~SimServer();
+  SimServer(msg::Bus& bus, ServedScene scene, SimServerConfig config, const Clock& clock);
+  ~SimServer() override;
   SimServer(const SimServer&) = delete;
   SimServer& operator=(const SimServer&) = delete;
 
-  /// Publishes the scene and the current world state. poll() calls it the
+  /// Publishes the scene and the current world state. step() calls it the
   /// first time if the owner has not.
   void start();
-  /// One turn: dispatches what arrives within `timeout_ms` (less when a duty
-  /// is due sooner, 0 while an unpaced plan runs), then executes the next
-  /// slice of the running plan and publishes what is due.
+  /// Does what is due at the clock's now: the next slice of the running plan,
+  /// the periodic scene and world state. Returns the time until the next duty
+  /// (zero while an unpaced plan runs). Never waits.
+  Clock::duration step() override;
+  /// One turn of a loop of its own: dispatches what arrives within
+  /// `timeout_ms` (less when a duty is due sooner), then step().
   void poll(int timeout_ms);
-  /// poll() until `stop` holds (checked at least every 100 ms).
-  void run(const std::atomic<bool>& stop);
 
   const std::string& sceneId() const { return scene_.scene_id; }
   const sim::Scene& scene() const { return *scene_.scene; }
@@ -100,27 +104,25 @@ class SimServer {
   int64_t stateId() const { return state_id_; }
   sim::Snapshot snapshot() const;
   const std::string& violation() const { return committed_.violation; }
-  bool executing() const { return active_.has_value(); }
+  bool executing() const { return run_.has_value(); }
   /// True when the state came from config.state_file.
   bool resumed() const { return resumed_; }
-  Stats stats() const { return stats_; }
+  Stats stats() const;
 
  private:
-  struct Execution {
-    grtc_msgs::exec_status_t status;  ///< RUNNING, controls_done advancing
-    std::string label;
-    int64_t start_state_id = 0;
+  /// The physics side of the execution in flight (its status is the endpoint's).
+  struct Run {
     planner::Plan plan;
     std::vector<double> end_s;        ///< plan time at the end of each control
     size_t next = 0;
-    std::chrono::steady_clock::time_point started;
-    std::chrono::steady_clock::time_point last_status;
-    int32_t published_done = 0;       ///< controls_done of the last RUNNING status sent
   };
 
-  void onExecRequest(const grtc_msgs::exec_request_t& req);
+  // msg::ExecEndpoint::Runner
+  std::optional<msg::ExecRefusal> admit(const grtc_msgs::exec_request_t& req) override;
+  int64_t currentStateId() const override { return state_id_; }
+  void begin(const grtc_msgs::exec_request_t& req) override;
+
   void onObservedState(const grtc_msgs::observed_state_t& m);
-  void refuse(const grtc_msgs::exec_request_t& req, const std::string& reason, const std::string& detail);
   void advance();
   void finish(int8_t state, const std::string& reason);
   /// state_id + 1, committed message rebuilt from the world, published, saved.
@@ -128,14 +130,14 @@ class SimServer {
   void commit(const std::string& violation) { commit(violation, config_.source); }
   void publishState();
   void publishScene();
-  void publishStatus(grtc_msgs::exec_status_t status);
-  /// Duties due now; returns the time until the next one.
-  std::chrono::steady_clock::duration duties();
+  /// When the next control of a paced run is due.
+  Clock::time_point paceDue() const;
 
   bool loadStateFile();
   void saveStateFile(bool throw_on_error);
 
   msg::Bus& bus_;
+  const Clock& clock_;
   ServedScene scene_;
   SimServerConfig config_;
   std::unique_ptr<sim::World> world_;
@@ -144,15 +146,15 @@ class SimServer {
   int64_t state_id_ = 1;
   bool resumed_ = false;
   bool started_ = false;
-  std::optional<Execution> active_;
-  msg::FinalStatuses recent_;
+  msg::ExecEndpoint endpoint_;
+  std::optional<Run> run_;
   /// The last observation adopted: its sender and id (repeats are not adopted twice).
   std::string adopted_sender_;
   int64_t adopted_observation_ = 0;
   int64_t adopted_state_id_ = 0;
   std::optional<grtc_msgs::exec_status_t> interrupted_;  ///< from the state file, published by start()
   Stats stats_;
-  std::chrono::steady_clock::time_point next_state_pub_, next_scene_pub_;
+  Clock::time_point next_state_pub_{}, next_scene_pub_{};
   int save_failures_ = 0;
   std::vector<msg::Subscription> subs_;  ///< last: ends before the rest of the server
 };
