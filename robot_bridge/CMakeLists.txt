@@ -39,9 +39,16 @@ set_target_properties(grtc-bridge grtc-estop PROPERTIES RUNTIME_OUTPUT_DIRECTORY
 
 # --- grtc-robot-sim: the reference driver for grtc-bridge's lcm backend -----
 # A simulated robot behind robot_twist_t / mocap_t (docs/robot_driver.md):
-# SimulatedRealWorld in real time, its own command watchdog, mocap frames.
+# SimulatedRealWorld at the clock's pace, its own command watchdog, mocap
+# frames. The driver is the library grtc_robot_sim (a msg::Node, tested on a
+# fake clock); grtc-robot-sim is its thin main.
+add_library(grtc_robot_sim src/robot_sim_driver.cc)
+target_include_directories(grtc_robot_sim PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(grtc_robot_sim PUBLIC grtc_real_world grtc_wire PRIVATE fmt::fmt)
+grtc_warnings(grtc_robot_sim)
+
 add_executable(grtc-robot-sim apps/grtc_robot_sim_main.cc)
-target_link_libraries(grtc-robot-sim PRIVATE grtc_real_world grtc_wire CLI11::CLI11 fmt::fmt)
+target_link_libraries(grtc-robot-sim PRIVATE grtc_robot_sim CLI11::CLI11 fmt::fmt)
 grtc_warnings(grtc-robot-sim)
 set_target_properties(grtc-robot-sim PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/robot_bridge)
 # --- end grtc-robot-sim ------------------------------------------------------

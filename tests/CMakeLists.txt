@@ -274,7 +274,10 @@ target_link_libraries(real_world_tests PRIVATE grtc_real_world)
 
 # The robot bridge: safety, observed states, the bridge on a memq bus.
 grtc_test(bridge_tests bridge/bridge_test.cc bridge/bridge_clock_test.cc)
-target_link_libraries(bridge_tests PRIVATE grtc_bridge grtc_sim_server)
+target_link_libraries(bridge_tests PRIVATE grtc_bridge grtc_sim_server grtc_robot_sim)
+# The reference robot driver (grtc-robot-sim's library) on a fake clock.
+grtc_test(robot_sim_tests bridge/robot_sim_driver_test.cc)
+target_link_libraries(robot_sim_tests PRIVATE grtc_robot_sim)
 set(bridge_cli $<TARGET_FILE:grtc-bridge>)
 grtc_cli_test(bridge_help 0 ${bridge_cli} --help)
 grtc_cli_test(bridge_bad_backend --stderr "^grtc-bridge: --backend: 'robot' is neither" 2 ${bridge_cli} --backend robot --lcm-url memq://)
@@ -289,7 +292,7 @@ grtc_cli_test(sim_bad_executor --stderr "^grtc-sim: --executor: 'robot' is neith
 grtc_cli_test(coordinator_bad_executor --stderr "^grtc-coordinator: --executor: 'robot' is neither" 2 ${coord_cli} --executor robot --lcm-url memq://)
 
 # --- grtc-bridge --backend lcm end to end, against grtc-robot-sim -----------
-# The reference driver (robot_bridge/apps/grtc_robot_sim_main.cc,
+# The reference driver (robot_bridge/src/robot_sim_driver.cc,
 # docs/robot_driver.md) as the robot: a session executed through it, and its
 # watchdog stopping the base when the bridge is frozen (udpm port 7850).
 add_test(NAME bridge_lcm_backend

@@ -11,12 +11,15 @@
 #include <vector>
 
 #include "grtc/bridge/bridge.h"
+#include "grtc/bridge/robot_sim_driver.h"
 #include "grtc/common/clock.h"
 #include "grtc/messaging/bus.h"
 #include "grtc/messaging/channels.h"
 #include "grtc/messaging/convert.h"
 #include "grtc/messaging/memory_bus.h"
 #include "grtc/sim_server/sim_server.h"
+#include "grtc/sim/scene.h"
+#include "grtc/sim/world.h"
 #include "grtc_msgs/robot_twist_t.hpp"
 
 namespace grtc {
@@ -73,6 +76,7 @@ class BridgeClockTest : public ::testing::Test {
     raw_->handleAll();
     server_->step();
     if (bridge_) bridge_->step();
+    if (robot_) robot_->step();
     raw_->handleAll();
   }
   /// `s` seconds in turns of `dt_s`, with the coordinator's heartbeat every
@@ -121,6 +125,8 @@ class BridgeClockTest : public ::testing::Test {
   std::vector<msg::Subscription> subs_;
   std::unique_ptr<sim_server::SimServer> server_;
   std::unique_ptr<Bridge> bridge_;
+  std::unique_ptr<msg::Bus> robot_bus_;
+  std::unique_ptr<bridge::RobotSimDriver> robot_;  ///< behind the lcm backend
   std::optional<world_state_t> world_;
   std::vector<exec_status_t> statuses_;
   bool heartbeat_ = true;
@@ -221,6 +227,35 @@ TEST_F(BridgeClockTest, AStopRequestBrakesTheRobotAndEndsTheLoop) {
   ASSERT_EQ(twists.size(), 1u);
   EXPECT_TRUE(twists[0].stop);
   EXPECT_EQ(twists[0].vx, 0.0);
+}
+
+TEST_F(BridgeClockTest, TheLcmBackendDrivesTheReferenceDriverThroughAPlan) {
+  // grtc-bridge --backend lcm and grtc-robot-sim in one process, on the fake clock.
+  const sim_server::ServedScene served = sim_server::serveSceneFile(kEasy);
+  robot_bus_ = std::make_unique<msg::Bus>(raw_, "robot-sim-test", clock_);
+  bridge::RobotSimConfig rc;
+  rc.scene_label = kEasy;
+  robot_ = std::make_unique<bridge::RobotSimDriver>(*robot_bus_, rc, served.mjcf, bridge::Perturbation{},
+                                                    sim::World(served.scene).snapshot());
+  BridgeConfig c;
+  c.watchdog_s = 0.5;
+  bridge_ = std::make_unique<Bridge>(*bridge_bus_, bridge::makeLcmBackend(*bridge_bus_, {}), c);
+  advance(0.5);
+  ASSERT_TRUE(bridge_->ready()) << "the start state was not observed from the mocap frames";
+  const double x0 = world_->robot_pose[0];
+  send(request("drive", forward(0.05, 2.0, 2)));
+  advance(1.0);
+  EXPECT_TRUE(bridge_->executing()) << "paced by the clock: a robot takes its time";
+  advance(2.0);
+  const std::optional<exec_status_t> s = finalOf("drive");
+  ASSERT_TRUE(s);
+  EXPECT_EQ(s->state, exec_status_t::STATE_DONE) << s->reason;
+  EXPECT_EQ(world_->state_id, s->result_state_id);
+  EXPECT_EQ(world_->source, "observed");
+  EXPECT_NEAR(world_->robot_pose[0] - x0, 0.1, 5e-3);  // 2 s at 0.05 m/s, ramped and servoed
+  EXPECT_EQ(robot_->stats().watchdog_stops, 0) << "the bridge's commands came too far apart";
+  EXPECT_GT(robot_->stats().commands, 100);
+  EXPECT_EQ(robot_->commanded().vx, 0.0) << "not braked after the plan";
 }
 
 }  // namespace
