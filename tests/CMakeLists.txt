@@ -168,8 +168,10 @@ grtc_cli_test(guide_reaches_easy_beside 0
 grtc_test(worker_tests planner/worker_test.cc planner/worker_clock_test.cc)
 target_link_libraries(worker_tests PRIVATE grtc_worker)
 
-# The transports, the typed bus (headers, defensive decoding, counts), the fuzzer.
-grtc_test(bus_tests lcm/bus_test.cc lcm/raw_bus_test.cc lcm/bus_fuzzer_test.cc lcm/wire_strings_test.cc)
+# The transports, the typed bus (headers, defensive decoding, counts), the
+# fuzzer, the executors' endpoint of the execution protocol on a fake clock.
+grtc_test(bus_tests lcm/bus_test.cc lcm/raw_bus_test.cc lcm/bus_fuzzer_test.cc lcm/wire_strings_test.cc
+  lcm/exec_endpoint_test.cc)
 target_link_libraries(bus_tests PRIVATE grtc_wire grtc_bus_fuzz)
 grtc_test(common_tests common/clock_test.cc)
 target_link_libraries(common_tests PRIVATE grtc_common)
@@ -179,7 +181,7 @@ grtc_test(replay_tests planner/replay_test.cc)
 target_link_libraries(replay_tests PRIVATE grtc_replay)
 
 # The state server (grtc-sim) in-process on one shared memq:// bus.
-grtc_test(sim_server_tests simulator/sim_server_test.cc)
+grtc_test(sim_server_tests simulator/sim_server_test.cc simulator/sim_server_clock_test.cc)
 target_link_libraries(sim_server_tests PRIVATE grtc_sim_server)
 set(sim_cli $<TARGET_FILE:grtc-sim>)
 grtc_cli_test(sim_help 0 ${sim_cli} --help)
@@ -275,8 +277,11 @@ grtc_test(real_world_tests bridge/real_world_test.cc)
 target_link_libraries(real_world_tests PRIVATE grtc_real_world)
 
 # The robot bridge: safety, observed states, the bridge on a memq bus.
-grtc_test(bridge_tests bridge/bridge_test.cc)
-target_link_libraries(bridge_tests PRIVATE grtc_bridge grtc_sim_server)
+grtc_test(bridge_tests bridge/bridge_test.cc bridge/bridge_clock_test.cc)
+target_link_libraries(bridge_tests PRIVATE grtc_bridge grtc_sim_server grtc_robot_sim)
+# The reference robot driver (grtc-robot-sim's library) on a fake clock.
+grtc_test(robot_sim_tests bridge/robot_sim_driver_test.cc)
+target_link_libraries(robot_sim_tests PRIVATE grtc_robot_sim)
 set(bridge_cli $<TARGET_FILE:grtc-bridge>)
 grtc_cli_test(bridge_help 0 ${bridge_cli} --help)
 grtc_cli_test(bridge_bad_backend --stderr "^grtc-bridge: --backend: 'robot' is neither" 2 ${bridge_cli} --backend robot --lcm-url memq://)
@@ -291,7 +296,7 @@ grtc_cli_test(sim_bad_executor --stderr "^grtc-sim: --executor: 'robot' is neith
 grtc_cli_test(coordinator_bad_executor --stderr "^grtc-coordinator: --executor: 'robot' is neither" 2 ${coord_cli} --executor robot --lcm-url memq://)
 
 # --- grtc-bridge --backend lcm end to end, against grtc-robot-sim -----------
-# The reference driver (robot_bridge/apps/grtc_robot_sim_main.cc,
+# The reference driver (robot_bridge/src/robot_sim_driver.cc,
 # docs/robot_driver.md) as the robot: a session executed through it, and its
 # watchdog stopping the base when the bridge is frozen (udpm port 7850).
 add_test(NAME bridge_lcm_backend
