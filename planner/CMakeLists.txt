@@ -28,7 +28,18 @@ target_link_libraries(grtc-guide PRIVATE grtc_planner CLI11::CLI11)
 grtc_warnings(grtc-guide)
 
 # grtc-coordinator: Guided-RTC sessions over the bus (planner/coordinator).
-add_library(grtc_coordinator coordinator/src/coordinator.cc)
+add_library(grtc_coordinator
+  coordinator/src/console_source.cc
+  coordinator/src/coordinator.cc
+  coordinator/src/enums.cc
+  coordinator/src/outcome_reporter.cc
+  coordinator/src/plan_verifier.cc
+  coordinator/src/remote_executor.cc
+  coordinator/src/remote_solve.cc
+  coordinator/src/remote_solver.cc
+  coordinator/src/session_record.cc
+  coordinator/src/system_view.cc
+  coordinator/src/worker_registry.cc)
 target_include_directories(grtc_coordinator PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/coordinator/include)
 target_link_libraries(grtc_coordinator PUBLIC grtc_wire)
 grtc_warnings(grtc_coordinator)

@@ -6,15 +6,16 @@
 #include <spdlog/spdlog.h>
 
 #include <chrono>
-#include <csignal>
 #include <optional>
 #include <nlohmann/json.hpp>
 
 #include "grtc/common/errors.h"
+#include "grtc/common/stop_signals.h"
 #include "grtc/common/tool_main.h"
 #include "grtc/coordinator/coordinator.h"
 #include "grtc/messaging/bus.h"
 #include "grtc/messaging/lcm_bus.h"
+#include "grtc/messaging/node_loop.h"
 #include "grtc/planner/actions.h"
 #include "grtc/planner/session_report.h"
 
@@ -22,14 +23,12 @@ namespace {
 
 using namespace grtc;
 
-volatile std::sig_atomic_t g_stop = 0;
-
 /// The margins a session executed by a robot gets unless told otherwise.
 const planner::ExecutionMargins kRobotMargins{0.003, 0.008, 0.003};
-void onSignal(int) { g_stop = 1; }
 
 struct Options {
   coordinator::CoordinatorConfig config;
+  std::string executor = "sim";  ///< parsed into config.executor
   std::string planner = "kpiece";
   bool open_loop = false;
   std::string lcm_url;
@@ -44,7 +43,7 @@ nlohmann::json toJson(const planner::SessionResult& r, const coordinator::Coordi
             {"source", opt.config.source},
             {"seed", opt.config.session.seed},
             {"race", opt.config.race},
-            {"executor", opt.config.executor},
+            {"executor", coordinator::executorName(opt.config.executor)},
             {"closed_loop", opt.config.session.replan_after_execution},
             {"shelf_clearance_m", opt.config.session.margins.shelf_clearance_m},
             {"grasp_depth_margin_m", opt.config.session.margins.grasp_depth_margin_m},
@@ -56,29 +55,15 @@ int run(Options& opt) {
   const auto kind = planner::parsePlannerKind(opt.planner);
   if (!kind) throw InputError(fmt::format("--planner: unknown planner '{}' (rrt, kpiece)", opt.planner));
   opt.config.session.planner = *kind;
-  opt.config.session.replan_after_execution = opt.config.executor == "bridge" && !opt.open_loop;
+  opt.config.executor = coordinator::parseExecutorKind(opt.executor);
+  opt.config.session.replan_after_execution = opt.config.executor == coordinator::ExecutorKind::kBridge && !opt.open_loop;
   msg::logToStderr("coordinator");
   auto lcm = msg::connect(msg::resolveUrl(opt.lcm_url));
   msg::Bus bus(lcm, msg::instanceId("coordinator"));
   coordinator::Coordinator coord(bus, opt.config);
-  std::signal(SIGINT, onSignal);
-  std::signal(SIGTERM, onSignal);
-  bool stopping = false;
-  while (!coord.finished()) {
-    bus.handle(50);
-    coord.tick();
-    if (g_stop && !stopping) {
-      spdlog::info("stopping: cancelling the session");
-      coord.stop();
-      stopping = true;
-    }
-  }
-  // Let the final status and the last messages reach the log.
-  const auto t_end = std::chrono::steady_clock::now() + std::chrono::milliseconds(500);
-  while (std::chrono::steady_clock::now() < t_end) {
-    bus.handle(50);
-    coord.tick();
-  }
+  installStopSignals();
+  // Lingers so that the final status and the last messages reach the log.
+  msg::runNode(bus, coord, stopFlag(), {.linger = std::chrono::milliseconds(500)});
   spdlog::info("bus: {}", bus.countsSummary());
   const planner::SessionResult r = coord.result();
   if (!opt.plan_out.empty())
@@ -104,7 +89,7 @@ int main(int argc, char** argv) {
   auto& c = opt.config;
   app.add_option("--source", c.source, "heuristic, heuristic-paper, scripted:FILE, console, or none (reach at once: the RRT/KPIECE baseline)")->capture_default_str();
   app.add_option("--planner", opt.planner, "rrt or kpiece")->capture_default_str();
-  app.add_option("--executor", c.executor,
+  app.add_option("--executor", opt.executor,
                  "sim: grtc-sim executes; bridge: grtc-bridge executes on a robot, every action planned from the observed state")
       ->capture_default_str();
   app.add_flag("--open-loop", opt.open_loop,
@@ -149,7 +134,7 @@ int main(int argc, char** argv) {
   app.add_option("--sample-only", sample_only, "phases that skip straight paths: approach, push, reach (benchmarks)")
       ->delimiter(',');
   app.callback([&] {
-    const planner::ExecutionMargins defaults = c.executor == "bridge" ? kRobotMargins : planner::ExecutionMargins{};
+    const planner::ExecutionMargins defaults = opt.executor == "bridge" ? kRobotMargins : planner::ExecutionMargins{};
     c.session.margins = {shelf_clearance.value_or(defaults.shelf_clearance_m),
                          grasp_margin.value_or(defaults.grasp_depth_margin_m),
                          grasp_lateral_margin.value_or(defaults.grasp_lateral_margin_m)};

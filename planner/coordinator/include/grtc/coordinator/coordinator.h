@@ -6,16 +6,28 @@
 // learns the scene and the current state from the state server's messages and
 // the workers from their heartbeats, so it can start (or restart) at any time.
 //
-// Threads: the owner calls bus.handle() and tick() from one thread (LCM);
-// the session runs in a thread of its own and waits on what the handlers
-// deliver.
+// Its parts, each with its own state and lock, fed typed events by the bus
+// handlers here: SystemView (scene, world state, bridge), WorkerRegistry
+// (heartbeats, liveness, free workers), RemoteSolver over the RemoteSolve
+// state machine (dispatch, racing, resend, failover), PlanVerifier (the
+// re-simulation thread), RemoteExecutor over RemoteExecution (exec requests),
+// ConsoleSource and OutcomeReporter (the operator's actions, suggestions and
+// outcomes) and SessionRecord (the status). Time is the injected Clock's.
+//
+// Threads: the owner calls bus.handle() and step() from one thread (the
+// handlers run there; msg::runNode does both); the session runs in a thread
+// of its own and waits on what the handlers deliver (step() wakes it too, so
+// a test moving a FakeClock is seen at once).
 #pragma once
 
 #include <memory>
 #include <optional>
 #include <string>
 
+#include "grtc/common/clock.h"
+#include "grtc/coordinator/enums.h"
 #include "grtc/messaging/bus.h"
+#include "grtc/messaging/node_loop.h"
 #include "grtc/planner/guided_session.h"
 
 namespace grtc::coordinator {
@@ -39,7 +51,7 @@ struct CoordinatorConfig {
   /// grtc-bridge executes on a robot; the session starts from the bridge's
   /// observed start state and plans every action from the observed state
   /// after the last (pipeline_execution is off).
-  std::string executor = "sim";
+  ExecutorKind executor = ExecutorKind::kSim;
   /// Reach probes between actions (GuidedConfig::reach_probe_s). Unset: the
   /// session's for the heuristic and scripted sources, none for "console"
   /// (a probe runs before the prompt and would hold the operator) and "none"
@@ -60,22 +72,28 @@ void validate(const CoordinatorConfig& config);
 /// probes by source).
 planner::GuidedConfig sessionConfig(const CoordinatorConfig& config);
 
-class Coordinator {
+class Coordinator : public msg::Node {
  public:
   /// Opens the session log and subscribes; throws InputError for bad
-  /// configuration or an action source that cannot be made.
+  /// configuration or an action source that cannot be made. Time is the
+  /// bus's clock unless `clock` is given (it must outlive the Coordinator).
   Coordinator(msg::Bus& bus, CoordinatorConfig config);
-  ~Coordinator();
+  Coordinator(msg::Bus& bus, CoordinatorConfig config, const Clock& clock);
+  ~Coordinator() override;
   Coordinator(const Coordinator&) = delete;
   Coordinator& operator=(const Coordinator&) = delete;
 
   /// Timers: status, starting the session when the system is there, the
-  /// system wait. Call after each bus.handle().
-  void tick();
-  /// Asks a running session to stop (cancels planning).
+  /// system wait; wakes the session's waits. Call after each bus.handle().
+  Clock::duration step() override;
+  void tick() { step(); }
+  /// A stop signal: logs it and stop()s.
+  void requestStop() override;
+  /// Asks a running session to stop (cancels planning and waits).
   void stop();
 
-  bool finished() const;
+  /// The session ended (or never started: system_unavailable).
+  bool finished() const override;
   /// kExitOk, kExitNoSolution, or kExitUnavailable (no sim/workers in time).
   int exitCode() const;
   const std::string& sessionId() const;
@@ -86,9 +104,9 @@ class Coordinator {
   std::shared_ptr<const sim::Scene> scene() const;
   sim::Snapshot startState() const;
 
-  struct Impl;
 
  private:
+  struct Impl;
   std::unique_ptr<Impl> impl_;
 };
 
