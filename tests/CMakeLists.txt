@@ -217,6 +217,15 @@ foreach(mode session kill-worker fuzz restart bridge)
   math(EXPR system_port "${system_port} + 1")
 endforeach()
 
+# The coordinator's parts and the coordinator on a MemoryBus and a FakeClock.
+grtc_test(coordinator_tests
+  coordinator/coordinator_test.cc
+  coordinator/remote_execution_test.cc
+  coordinator/remote_solve_test.cc
+  coordinator/worker_registry_test.cc
+  LABEL unit)
+target_link_libraries(coordinator_tests PRIVATE grtc_coordinator)
+
 # The coordinator on the command line.
 set(coord_cli $<TARGET_FILE:grtc-coordinator>)
 grtc_cli_test(coordinator_help 0 ${coord_cli} --help)
