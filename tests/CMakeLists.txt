@@ -332,3 +332,6 @@ grtc_cli_test(robot_sim_bad_timeout --stderr "^grtc-robot-sim: --command-timeout
 # interface and the 500-line limit in the process libraries.
 add_test(NAME architecture_links COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/architecture/check_rules.sh ${GRTC_SOURCE_DIR} links)
 set_tests_properties(architecture_links PROPERTIES TIMEOUT 120 LABELS unit)
+add_test(NAME architecture_lines_and_clock
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/architecture/check_rules.sh ${GRTC_SOURCE_DIR} lines clock)
+set_tests_properties(architecture_lines_and_clock PROPERTIES TIMEOUT 60 LABELS unit)

@@ -334,7 +334,7 @@ TEST(ObservedState, NoisyObservationsAreProjectedOntoRestingPoses) {
   bridge::SimulatedRealWorld real(mjcf, kScene05, p);
   real.reset(world.snapshot());
   const bridge::Observation o = real.observe();
-  grtc_msgs::observed_state_t m = msg::observedStateOf(world, "scene");
+  grtc_msgs::observed_state_t m = msg::observedStateOf(world, "scene", msg::nowUtime());
   for (int k = 0; k < 3; ++k) m.robot_pose[k] = o.robot[k];
   for (size_t i = 0; i < o.objects.size(); ++i) {
     const auto& b = o.objects[i];
@@ -359,7 +359,7 @@ TEST(ObservedState, NoisyObservationsAreProjectedOntoRestingPoses) {
 TEST(ObservedState, AnObservationNamingOtherObjectsIsRejected) {
   auto scene = sim::Scene::loadFile(kEasy);
   sim::World world(scene);
-  grtc_msgs::observed_state_t m = msg::observedStateOf(world, "scene");
+  grtc_msgs::observed_state_t m = msg::observedStateOf(world, "scene", msg::nowUtime());
   m.object_names[0] = "no_such_object";
   try {
     msg::applyObserved(m, world);

@@ -195,12 +195,13 @@ grtc_msgs::exec_status_t refusalOf(const grtc_msgs::exec_request_t& req, const s
   return s;
 }
 
-grtc_msgs::observed_state_t observedStateOf(const sim::World& world, const std::string& scene_id) {
+grtc_msgs::observed_state_t observedStateOf(const sim::World& world, const std::string& scene_id,
+                                            int64_t observed_utime) {
   grtc_msgs::observed_state_t m;
   m.scene_id = scene_id;
   m.based_on_state_id = 0;
   m.observation_id = 0;
-  m.observed_utime = nowUtime();
+  m.observed_utime = observed_utime;
   const Pose2 robot = world.robotPose();
   m.robot_pose[0] = robot.x, m.robot_pose[1] = robot.y, m.robot_pose[2] = robot.yaw;
   const auto& objects = world.scene().objects();

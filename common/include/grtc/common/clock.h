@@ -3,7 +3,7 @@
 //
 // Every process library (coordinator, worker, state server, bridge, console,
 // bus) reads time through a Clock; the real one is the only place that reads
-// the system clocks (tests/common/clock_rule_test.cc enforces it).
+// the system clocks (tests/architecture/check_rules.sh enforces it).
 #pragma once
 
 #include <atomic>

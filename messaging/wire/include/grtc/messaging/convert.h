@@ -67,8 +67,10 @@ sim::Snapshot snapshotOf(const grtc_msgs::world_state_t& m, const sim::Scene& sc
 grtc_msgs::exec_status_t refusalOf(const grtc_msgs::exec_request_t& req, const std::string& reason,
                                    int64_t current_state_id);
 
-/// An observation of `world` as the robot bridge publishes it (poses only).
-grtc_msgs::observed_state_t observedStateOf(const sim::World& world, const std::string& scene_id);
+/// An observation of `world` made at `observed_utime` (the observer's clock) as
+/// the robot bridge publishes it (poses only).
+grtc_msgs::observed_state_t observedStateOf(const sim::World& world, const std::string& scene_id,
+                                            int64_t observed_utime);
 /// Puts an observation's poses into `world` and holds everything still
 /// (velocities, controls and solver warm start zero: an observation has no
 /// velocities). Objects tilted less than 0.01 rad are set exactly upright
