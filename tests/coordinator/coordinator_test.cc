@@ -340,5 +340,21 @@ TEST_F(CoordinatorTest, AnExecutionNobodyAnswersTimesOut) {
       << coordinator_->result().failure_reason;
 }
 
+// T_overall includes the operator's time: a console session whose operator
+// never acts ends when the session's clock passes T_overall, not before.
+TEST_F(CoordinatorTest, AnOperatorWhoNeverActsEndsTheSessionAtTOverallOfTheClock) {
+  CoordinatorConfig c = config();
+  c.source = "console";
+  start(c);
+  publishSystem();
+  ASSERT_TRUE(pumpUntil([&] { return !statuses_.empty() && statuses_.back().state == "guidance"; }));
+  EXPECT_FALSE(advanceUntil([&] { return finished(); }, 1.0, 55)) << "ended before T_overall (60 s)";
+  const auto real_start = std::chrono::steady_clock::now();
+  ASSERT_TRUE(advanceUntil([&] { return ended(); }, 1.0, 10)) << "still waiting after T_overall";
+  EXPECT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - real_start).count(), 5.0);
+  EXPECT_FALSE(coordinator_->result().success);
+  EXPECT_TRUE(requests_.empty()) << "planned without an action";
+}
+
 }  // namespace
 }  // namespace grtc::coordinator
