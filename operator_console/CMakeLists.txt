@@ -7,7 +7,8 @@ add_library(grtc_console
   src/map_view.cc
   src/script_runner.cc
   src/console_node.cc
-  src/console_input.cc)
+  src/console_input.cc
+  src/change_report.cc)
 target_include_directories(grtc_console PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(grtc_console PUBLIC grtc_wire grtc_planner grtc_sim fmt::fmt)
 grtc_warnings(grtc_console)

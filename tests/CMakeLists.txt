@@ -257,7 +257,8 @@ grtc_cli_test(coordinator_bad_sample_only --stderr "^grtc-coordinator: .*unknown
 
 # The operator console: model and map without a terminal; the real console in
 # tmux against a real system (udpm port 7790).
-grtc_test(console_tests console/console_model_test.cc console/map_view_test.cc console/console_node_test.cc)
+grtc_test(console_tests console/console_model_test.cc console/map_view_test.cc console/console_node_test.cc
+  console/change_report_test.cc)
 target_link_libraries(console_tests PRIVATE grtc_console)
 add_test(NAME console_e2e
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/console/console_e2e.sh ${CMAKE_BINARY_DIR} ${GRTC_SOURCE_DIR} 7790)

@@ -165,6 +165,14 @@ void ConsoleModel::onActionOutcome(const grtc_msgs::action_outcome_t& m) {
                               m.success ? "done" : fmt::format("failed in {}: {}", m.failed_phase, m.reason));
   // A failure needs the operator's next move: say it where they look.
   message_ = m.success ? last_outcome_ : last_outcome_ + "; give another action";
+  if (sent_world_ && m.object == sent_action_.object) sent_outcome_ = true;
+}
+
+std::optional<ChangeReport> ConsoleModel::lastChange() const {
+  if (!sent_world_ || !sent_outcome_ || !world_ || world_->state_id <= sent_world_->state_id) return std::nullopt;
+  const bool push = sent_action_.kind == grtc_msgs::action_t::KIND_PUSH;
+  return changeReport(*sent_world_, *world_, describeAction(sent_action_), push ? sent_action_.object : "",
+                      sent_action_.target_x, sent_action_.target_y, options_.target_radius_m);
 }
 
 void ConsoleModel::onBridgeStatus(const grtc_msgs::bridge_status_t& m) {
@@ -251,6 +259,9 @@ bool ConsoleModel::send(grtc_msgs::action_t a) {
                      ? std::max(0.0, now() - guidance_t0_)
                      : 0.0;
   if (status_) sent_key_ = fmt::format("{}/{}", status_->session_id, status_->action_index);
+  sent_world_ = world_;
+  sent_action_ = a;
+  sent_outcome_ = false;
   if (on_action_) on_action_(a);
   mode_ = Mode::kBrowse;
   selected_.clear();

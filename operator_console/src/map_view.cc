@@ -78,7 +78,13 @@ void drawStatus(const ConsoleModel& m, Canvas& cv, int top, int cols) {
                                     m.world()->violation.empty() ? "" : " " + m.world()->violation);
   const double now = m.now();
   cv.text(top + 3, m.robotLine(now, static_cast<size_t>(cols)), m.robotAlert(now) ? CellAttr::kAlert : CellAttr::kStatus);
-  cv.text(top + 4, "> " + msg);
+  if (const std::optional<ChangeReport> change = m.lastChange()) {
+    const bool alarming = change->goal.distance_m() > kMovedM || (!change->pushed.empty() && !change->pushed_inside);
+    cv.text(top + 4, "changed: " + changeLine(*change), alarming ? CellAttr::kAlert : CellAttr::kStatus);
+  } else {
+    cv.text(top + 4, "changed: (after the next action: where things went)", CellAttr::kStatus);
+  }
+  cv.text(top + 5, "> " + msg);
   std::string input;
   switch (m.mode()) {
     case ConsoleModel::Mode::kCommand: input = ":" + m.commandLine() + "_"; break;
@@ -87,10 +93,12 @@ void drawStatus(const ConsoleModel& m, Canvas& cv, int top, int cols) {
                           m.cursorY());
       break;
     case ConsoleModel::Mode::kBrowse:
-      input = "? help  : command  0-9/Tab select  Enter choose  r reach  s suggest  c cancel  q quit";
+      input = fmt::format("cursor ({:.3f}, {:.3f})  ? help  : command  0-9/Tab select  Enter choose  r reach  "
+                          "s suggest  c cancel  q quit",
+                          m.cursorX(), m.cursorY());
       break;
   }
-  cv.text(top + 5, input, m.mode() == ConsoleModel::Mode::kBrowse ? CellAttr::kStatus : CellAttr::kCursor);
+  cv.text(top + 6, input, m.mode() == ConsoleModel::Mode::kBrowse ? CellAttr::kStatus : CellAttr::kCursor);
 }
 
 }  // namespace
@@ -195,6 +203,13 @@ Screen renderScreen(const ConsoleModel& m, int cols, int rows) {
       plot(m.cursorX() + r * std::cos(a), m.cursorY() + r * std::sin(a), 'o', CellAttr::kDisc, false);
     }
   }
+
+  // Where the last action's moved objects were: dimmed, under everything else.
+  if (const std::optional<ChangeReport> change = m.lastChange())
+    for (const ObjectMove& mv : change->moved) {
+      const bool goal = mv.name == ws.goal_object;
+      plot(mv.from_x, mv.from_y, goal ? 'g' : '.', goal ? CellAttr::kAlert : CellAttr::kDim, false);
+    }
 
   // Objects: labels that never overlap (the nearest free cells).
   std::vector<std::vector<bool>> taken(rows, std::vector<bool>(cols, false));

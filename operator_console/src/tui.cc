@@ -55,6 +55,7 @@ attr_t cursesAttr(CellAttr a) {
     case CellAttr::kGripper: return color ? COLOR_PAIR(6) : A_NORMAL;
     case CellAttr::kSuggestion: return (color ? COLOR_PAIR(7) : A_NORMAL) | A_BOLD;
     case CellAttr::kAlert: return (color ? COLOR_PAIR(8) : A_REVERSE) | A_BOLD;
+    case CellAttr::kDim: return A_DIM;
     case CellAttr::kStatus: case CellAttr::kNone: break;
   }
   return A_NORMAL;

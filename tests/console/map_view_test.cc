@@ -124,7 +124,8 @@ TEST(MapViewTest, RobotLineInTheStatusAreaAlertWhenEstopLatched) {
   expectSize(s, cols, rows);
   EXPECT_EQ(s.lines[robot_row].find("robot: sim  E-STOP LATCHED"), 0u) << joined(s);
   EXPECT_EQ(s.attrs[robot_row][0], CellAttr::kAlert);
-  EXPECT_EQ(s.lines[robot_row + 1].find("> "), 0u) << "the message line follows";
+  EXPECT_EQ(s.lines[robot_row + 1].find("changed: "), 0u) << "what the last action changed follows";
+  EXPECT_EQ(s.lines[robot_row + 2].find("> "), 0u) << "then the message line";
   // Reset: an ordinary status line again.
   b.state = grtc_msgs::bridge_status_t::STATE_IDLE;
   f.model.onBridgeStatus(b);

@@ -17,6 +17,7 @@
 #include <vector>
 
 #include "grtc/common/clock.h"
+#include "grtc/console/change_report.h"
 #include "grtc/sim/scene.h"
 #include "grtc_msgs/action_outcome_t.hpp"
 #include "grtc_msgs/action_t.hpp"
@@ -87,6 +88,9 @@ class ConsoleModel {
   void onActionOutcome(const grtc_msgs::action_outcome_t& m);
   /// The last outcome shown ("" before any).
   const std::string& lastOutcome() const { return last_outcome_; }
+  /// What the last action sent from here changed (change_report.h), once its
+  /// outcome and a later world state arrived; empty from the next action on.
+  std::optional<ChangeReport> lastChange() const;
   /// The robot bridge's heartbeat: kept whatever its session (it is the robot).
   void onBridgeStatus(const grtc_msgs::bridge_status_t& m);
 
@@ -187,6 +191,9 @@ class ConsoleModel {
   int snap_count_ = 0;
 
   int64_t action_id_ = 0;
+  std::optional<grtc_msgs::world_state_t> sent_world_;  ///< the world when the last action was sent
+  grtc_msgs::action_t sent_action_{};
+  bool sent_outcome_ = false;  ///< its outcome arrived
   /// Guidance clock: started when (session, action_index) first shows "guidance".
   std::string guidance_key_;
   double guidance_t0_ = -1;

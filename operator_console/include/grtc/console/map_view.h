@@ -10,8 +10,9 @@
 // id number (obj_7 -> "7"), the goal "G<n>", '@' the gripper reference point,
 // '=' its fingers, '-' the arm towards the base (and the base outline when it
 // is in view), '+' the target cursor, 'o' the target disc while choosing, 'S'
-// the shown suggestion's target (and its object marked). Labels that would
-// overlap move to the nearest free cell.
+// the shown suggestion's target (and its object marked), '.' where an object
+// the last action moved used to be ('g' for the goal, highlighted). Labels
+// that would overlap move to the nearest free cell.
 #pragma once
 
 #include <string>
@@ -22,7 +23,8 @@
 namespace grtc::console {
 
 /// kAlert: what must not be overlooked (the robot line when its e-stop is latched or the bridge is silent).
-enum class CellAttr : unsigned char { kNone, kWall, kObject, kGoal, kSelected, kCursor, kDisc, kGripper, kSuggestion, kStatus, kAlert };
+/// kDim: where objects the last action moved used to be.
+enum class CellAttr : unsigned char { kNone, kWall, kObject, kGoal, kSelected, kCursor, kDisc, kGripper, kSuggestion, kStatus, kAlert, kDim };
 
 struct Screen {
   std::vector<std::string> lines;               ///< exactly rows lines of exactly cols characters
@@ -41,8 +43,9 @@ struct MapGeometry {
   void toWorld(int col, int row, double& x, double& y) const;
 };
 
-/// Lines at the bottom for the status (session, phase, workers, robot, message, input).
-inline constexpr int kStatusRows = 6;
+/// Lines at the bottom for the status (session, phase, workers, robot, what
+/// the last action changed, message, input).
+inline constexpr int kStatusRows = 7;
 
 MapGeometry mapGeometry(const ConsoleModel& model, int cols, int rows);
 Screen renderScreen(const ConsoleModel& model, int cols, int rows);
