@@ -50,7 +50,7 @@ for ((t = 0; t < 200; t++)); do
   sleep 0.1
 done
 [[ -n $ok ]] || fail "the console never showed the session waiting for guidance"
-map=$(screen | head -n 18)  # above the 6 status lines
+map=$(screen | head -n 17)  # above the 7 status lines
 for n in $(grep -o '<body name="obj_[0-9]*"' "$SRC/scenes/bench/scene_02.xml" | grep -o '[0-9]*'); do
   grep -q "$n" <<<"$map" || fail "object $n is not on the map"
 done
@@ -59,6 +59,32 @@ grep -q "G0" <<<"$map" || fail "the goal is not marked"
 screen | grep -q "^robot: no bridge" || fail "the robot line does not say 'robot: no bridge'"
 
 keys() { tmux -L "$TMUX_SOCK" send-keys -t console "$@"; }
+# The cursor's world coordinates on the input line ("cursor (x, y)").
+cursor() { screen | sed -n 's/^cursor (\([-0-9.]*\), \([-0-9.]*\)).*/\1 \2/p'; }
+await() {  # await PATTERN WHAT: the screen shows PATTERN within 5 s
+  for ((t = 0; t < 50; t++)); do screen | grep -q -- "$1" && return 0; sleep 0.1; done
+  fail "$2"
+}
+read -r x0 y0 <<<"$(cursor)"
+[[ -n $x0 ]] || fail "no cursor coordinates on the input line"
+# Real key sequences through the terminal: an arrow is a 1 cm step, Shift+arrow 5 cm.
+keys Right Right Up
+await "^cursor ($(awk -v x="$x0" 'BEGIN { printf "%.3f", x + 0.02 }'), $(awk -v y="$y0" 'BEGIN { printf "%.3f", y + 0.01 }'))" \
+  "arrows did not move the cursor by 1 cm steps: $(cursor)"
+keys S-Left S-Down
+await "^cursor ($(awk -v x="$x0" 'BEGIN { printf "%.3f", x - 0.03 }'), $(awk -v y="$y0" 'BEGIN { printf "%.3f", y - 0.04 }'))" \
+  "Shift+arrows did not move the cursor by 5 cm steps: $(cursor)"
+# A mouse click on obj_2's label (an xterm X10 mouse report: ESC [ M, button,
+# column and row, each + 32, 1-based) selects it: the input line offers its target.
+pos=$(screen | head -n 17 | awk '{ i = index($0, " 2 "); if (i) { print i, NR; exit } }')
+[[ -n $pos ]] || fail "obj_2's label not found on the map"
+read -r col row <<<"$pos"
+hex() { printf '%02x' "$1"; }
+tmux -L "$TMUX_SOCK" send-keys -t console -H 1b 5b 4d 20 "$(hex $((col + 1 + 32)))" "$(hex $((row + 32)))"
+tmux -L "$TMUX_SOCK" send-keys -t console -H 1b 5b 4d 23 "$(hex $((col + 1 + 32)))" "$(hex $((row + 32)))"
+await "^obj_2 -> " "a click on obj_2's label did not select it: $(screen | tail -n 1)"
+keys Escape
+await "^cursor (" "Esc did not leave the target mode"
 # The first action of scenes/guidance/scene_02.jsonl, typed.
 keys ':push obj_2 1.487 -0.148' Enter
 ok=""
@@ -75,6 +101,9 @@ for ((t = 0; t < 600; t++)); do
   sleep 0.1
 done
 [[ -n $ok ]] || fail "the session did not ask for the second action"
+# What the push changed: where obj_2 ended against its target (once the
+# state after its execution has arrived).
+await "^changed: obj_2: ended [0-9.]* m from its target" "no report of what the push changed: $(screen | tail -n 4)"
 keys r
 wait "$COORD"
 status=$?
