@@ -11,6 +11,7 @@
 #include "grtc/common/errors.h"
 #include "grtc/messaging/convert.h"
 #include "grtc/planner/actions.h"
+#include "grtc/planner/push_problem.h"
 #include "grtc/sim/scene_render.h"
 #include "grtc/sim/world.h"
 
@@ -274,6 +275,20 @@ bool ConsoleModel::sendPush(const std::string& object, double x, double y) {
     planner::validateAction(*scene_, planner::HighLevelAction::push(object, x, y));
   } catch (const InputError& e) {
     return reject(e.what());
+  }
+  // The approach problem's own check, before anything is planned: a push no
+  // approaching state can start is refused with the reason, in words.
+  try {
+    sim::World world(scene_);
+    world.restore(msg::snapshotOf(*world_, *scene_));
+    const auto& objects = scene_->objects();
+    const auto it = std::find_if(objects.begin(), objects.end(), [&](const auto& o) { return o.name == object; });
+    if (it != objects.end()) {
+      const std::string why = planner::whyNoApproach(world, static_cast<int>(it - objects.begin()), x, y);
+      if (!why.empty()) return reject(fmt::format("{} cannot be approached for that target: {}", object, why));
+    }
+  } catch (const InputError&) {
+    // A world state that does not fit the scene: the session's own checks say so.
   }
   grtc_msgs::action_t a{};
   a.kind = grtc_msgs::action_t::KIND_PUSH;

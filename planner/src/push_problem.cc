@@ -1,6 +1,9 @@
 #include "grtc/planner/push_problem.h"
 
+#include <fmt/format.h>
+
 #include <algorithm>
+#include <map>
 #include <cmath>
 #include <limits>
 #include <numbers>
@@ -147,6 +150,51 @@ std::vector<ApproachState> approachStates(sim::World& scratch, const sim::World&
     return std::abs(a.rotation_rad) < std::abs(b.rotation_rad);
   });
   return found;
+}
+
+std::string whyNoApproach(const sim::World& world, int object_index, double target_x, double target_y,
+                          const ApproachParams& params) {
+  if (!approachStates(world, object_index, target_x, target_y, params).empty()) return "";
+  sim::World scratch(world.scenePtr(), world.limits());
+  scratch.restore(world.snapshot());
+  const Pose2 o = world.objectPose(object_index);
+  const double push_dir = std::atan2(target_y - o.y, target_x - o.x);
+  const double push_distance = std::hypot(target_y - o.y, target_x - o.x);
+  const sim::ShelfInterior& shelf = world.scene().shelf();
+  int total = 0, arm = 0, beyond = 0, miss = 0;
+  std::map<std::string, int> touched;  // geom -> poses touching it
+  const double offsets[] = {params.in_hand_offset_m, params.side_offset_m, params.side_offset_m};
+  const double yaws[] = {0.0, kHalfPi, -kHalfPi};
+  for (int k = 0; k < 3; ++k)
+    for (int i = 0; i <= 2 * params.max_rotation_steps; ++i) {
+      ++total;
+      const double rot = (i % 2 == 1 ? 1 : -1) * ((i + 1) / 2) * params.rotation_step_rad;
+      const double dir = push_dir + rot;
+      const Pose2 g{o.x - offsets[k] * std::cos(dir), o.y - offsets[k] * std::sin(dir), wrapAngle(dir + yaws[k])};
+      if (std::abs(g.yaw) > params.max_gripper_yaw_rad) {
+        ++arm;
+      } else if (!withinShelf(shelf, g)) {
+        ++beyond;
+      } else if (push_distance * std::abs(std::sin(rot)) > params.max_miss_m) {
+        ++miss;
+      } else {
+        ApproachState s;
+        clearsShelf(scratch, g, s);
+        for (const std::string& name : scratch.staticGeomsTouched()) ++touched[name];
+      }
+    }
+  std::vector<std::pair<int, std::string>> parts;
+  for (const auto& [name, n] : touched) parts.push_back({n, fmt::format("{} touch {}", n, name)});
+  if (arm) parts.push_back({arm, fmt::format("{} need the arm turned more than {:.0f} deg", arm,
+                                             params.max_gripper_yaw_rad * 180 / std::numbers::pi)});
+  if (beyond) parts.push_back({beyond, fmt::format("{} put the gripper beyond a wall", beyond)});
+  if (miss) parts.push_back({miss, fmt::format("{} would miss the target by more than {:.2f} m", miss, params.max_miss_m)});
+  std::sort(parts.begin(), parts.end(), [](const auto& a, const auto& b) { return a.first > b.first; });
+  if (touched.size() == 1 && !arm && !beyond && !miss)
+    return fmt::format("every approach pose touches {}", touched.begin()->first);
+  std::string out = fmt::format("of {} approach poses:", total);
+  for (size_t i = 0; i < parts.size(); ++i) out += (i ? ", " : " ") + parts[i].second;
+  return out;
 }
 
 GoalSpec approachGoal(const std::vector<ApproachState>& candidates, ApproachTolerance tol) {

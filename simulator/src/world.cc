@@ -127,6 +127,23 @@ Violation World::checkState() {
   return checkPositions();
 }
 
+std::vector<std::string> World::staticGeomsTouched() const {
+  std::vector<std::string> names;
+  for (int c = 0; c < data_->ncon; ++c) {
+    const mjContact& con = data_->contact[c];
+    const GeomRole a = scene_->geomRole(con.geom1), b = scene_->geomRole(con.geom2);
+    if (con.dist >= 0) continue;
+    int fixed = -1;
+    if (a == GeomRole::kRobot && b == GeomRole::kStatic) fixed = con.geom2;
+    if (a == GeomRole::kStatic && b == GeomRole::kRobot) fixed = con.geom1;
+    if (fixed < 0) continue;
+    const char* n = mj_id2name(model(), mjOBJ_GEOM, fixed);
+    const std::string name = n && *n ? n : "shelf";
+    if (std::find(names.begin(), names.end(), name) == names.end()) names.push_back(name);
+  }
+  return names;
+}
+
 Violation World::checkContacts() const {
   for (int c = 0; c < data_->ncon; ++c) {
     const mjContact& con = data_->contact[c];

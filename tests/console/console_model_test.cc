@@ -126,15 +126,25 @@ TEST(ConsoleModelTest, TabSkipsTheGoal) {
   }
 }
 
+// obj_3 sits near the back wall: pushing it to the front means approaching
+// from behind it, which no approach pose can (the approach problem's checks).
+TEST(ConsoleModelTest, PushNoApproachStateCanStartIsRefusedWithTheReason) {
+  ConsoleFixture f;
+  EXPECT_FALSE(f.model.onCommand("push obj_3 1.6 0.1"));
+  EXPECT_TRUE(f.sent.empty());
+  EXPECT_NE(f.model.message().find("obj_3 cannot be approached for that target"), std::string::npos) << f.model.message();
+  EXPECT_NE(f.model.message().find("beyond a wall"), std::string::npos) << f.model.message();
+}
+
 TEST(ConsoleModelTest, CommandLineByKeys) {
   ConsoleFixture f;
-  f.keys(":push obj_3 1.6x");
+  f.keys(":push obj_2 1.487x");
   f.model.onKey(key::kBackspace);
-  f.keys(" 0.1\n");
+  f.keys(" -0.148\n");
   ASSERT_EQ(f.sent.size(), 1u) << f.model.message();
-  EXPECT_EQ(f.sent[0].object, "obj_3");
-  EXPECT_DOUBLE_EQ(f.sent[0].target_x, 1.6);
-  EXPECT_DOUBLE_EQ(f.sent[0].target_y, 0.1);
+  EXPECT_EQ(f.sent[0].object, "obj_2");
+  EXPECT_DOUBLE_EQ(f.sent[0].target_x, 1.487);
+  EXPECT_DOUBLE_EQ(f.sent[0].target_y, -0.148);
   f.keys(":reach");
   f.model.onKey(key::kEsc);  // abandoned
   EXPECT_EQ(f.sent.size(), 1u);

@@ -41,6 +41,14 @@ std::vector<ApproachState> approachStates(sim::World& scratch, const sim::World&
                                           int object_index, double target_x, double target_y,
                                           const ApproachParams& params = {});
 
+/// Why approachStates() finds no approaching state for this push, in words an
+/// operator can act on: "every approach pose touches wall_left", or a tally
+/// ("of 39 approach poses: 20 touch wall_back, 12 need the arm turned more
+/// than 69 deg, 7 would miss the target by more than 0.08 m"). "" when there
+/// is one. Same candidates and checks as approachStates().
+std::string whyNoApproach(const sim::World& world, int object_index, double target_x, double target_y,
+                          const ApproachParams& params = {});
+
 /// Tolerance of the approach goal, measured at the gripper (facts.md: 0.06 on
 /// the pose): |position error| + 0.5 |yaw error| <= tolerance (OMPL's SE(2)
 /// weighting), so a yaw error counts where it moves the fingers.

@@ -91,6 +91,9 @@ class World {
   Violation step();
   /// Checks the current state without stepping (positions, tilt, contacts).
   Violation checkState();
+  /// After checkState(): the names of the static geoms (walls, shelf
+  /// board) the robot touches, each once ("wall_left"); unnamed ones as "shelf".
+  std::vector<std::string> staticGeomsTouched() const;
 
   /// Puts the base at `base` with zero velocity (no physics step); for
   /// geometric checks of candidate poses, not for motion.
