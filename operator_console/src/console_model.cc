@@ -323,7 +323,8 @@ bool ConsoleModel::estop(bool engage) {
 bool ConsoleModel::showSuggestion() {
   if (!suggestion_) return reject("no suggestion from the coordinator (yet)");
   suggestion_shown_ = true;
-  return say("suggestion: " + describeAction(*suggestion_) + " (a accepts, e edits)");
+  const std::string why = suggestion_->reason.empty() ? "" : " because " + suggestion_->reason;
+  return say("suggestion: " + describeAction(*suggestion_) + why + " (a accepts, e edits)");
 }
 
 bool ConsoleModel::acceptSuggestion() {

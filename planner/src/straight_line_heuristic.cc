@@ -405,8 +405,16 @@ std::optional<HighLevelAction> StraightLineHeuristic::push(const sim::World& wor
   const auto& o = world.scene().objects()[index];
   decision_.object = index;
   decision_.target = t;
-  decision_.reason = fmt::format("{} blocks the reach; push to ({:.3f}, {:.3f}) after {} draws{}{}",
-                                 o.name, t.x, t.y, t.draws, filteredNote(decision_.filtered), note);
+  // Every object the straight reach meets, in the order met: what an operator
+  // reads as "why this push" ("obj_4 and obj_9 block the straight reach").
+  std::vector<std::string> names;
+  for (int b : decision_.sweep.blockers) names.push_back(world.scene().objects()[b].name);
+  if (std::find(names.begin(), names.end(), o.name) == names.end()) names.insert(names.begin(), o.name);
+  const std::string blockers = names.size() == 1 ? names[0]
+                               : fmt::format("{} and {}", fmt::join(names.begin(), names.end() - 1, ", "), names.back());
+  decision_.reason = fmt::format("{} {} the straight reach; {} first: push to ({:.3f}, {:.3f}) after {} draws{}{}",
+                                 blockers, names.size() == 1 ? "blocks" : "block", o.name, t.x, t.y, t.draws,
+                                 filteredNote(decision_.filtered), note);
   return HighLevelAction::push(o.name, t.x, t.y);
 }
 

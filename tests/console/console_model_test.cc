@@ -172,11 +172,14 @@ TEST(ConsoleModelTest, SuggestAndAcceptSendTheSuggestion) {
   s.object = "obj_2";
   s.target_x = 1.487;
   s.target_y = -0.148;
+  s.reason = "obj_2 and obj_7 block the straight reach; obj_2 first";
   f.model.onSuggestion(s);
   EXPECT_FALSE(f.model.onCommand("accept"));  // not shown yet
   EXPECT_TRUE(f.sent.empty());
   f.model.onKey('s');
   EXPECT_TRUE(f.model.suggestionShown());
+  EXPECT_NE(f.model.message().find("because obj_2 and obj_7 block the straight reach"), std::string::npos)
+      << f.model.message();
   f.model.onKey('a');
   ASSERT_EQ(f.sent.size(), 1u) << f.model.message();
   EXPECT_EQ(f.sent[0].object, "obj_2");

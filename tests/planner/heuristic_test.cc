@@ -105,7 +105,7 @@ TEST(HeuristicBlocker, NamesTheObjectInTheCorridorNotTheOneBeside) {
     EXPECT_FALSE(a->isReach());
     EXPECT_EQ(a->object, "front") << h.name();
     EXPECT_EQ(h.lastDecision().sweep.blockers.size(), 1u);
-    EXPECT_NE(h.lastReason().find("front blocks the reach"), std::string::npos) << h.lastReason();
+    EXPECT_NE(h.lastReason().find("the straight reach; front first"), std::string::npos) << h.lastReason();
   }
 }
 

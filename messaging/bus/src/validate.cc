@@ -194,7 +194,7 @@ std::string problemIn(const grtc_msgs::action_t& m) {
   c.oneOf(m.kind, {grtc_msgs::action_t::KIND_PUSH, grtc_msgs::action_t::KIND_REACH}, "kind");
   if (m.kind == grtc_msgs::action_t::KIND_PUSH) c.nonEmpty(m.object, "object");
   c.id(m.object, "object").finite(m.target_x, "target_x").finite(m.target_y, "target_y");
-  c.nonNegative(m.guidance_s, "guidance_s");
+  c.nonNegative(m.guidance_s, "guidance_s").text(m.reason, "reason", L::kMaxText);
   return c.why();
 }
 

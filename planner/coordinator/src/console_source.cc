@@ -74,6 +74,7 @@ void ConsoleSource::suggest(const sim::World& world, const std::vector<planner::
   m.target_x = a->x;
   m.target_y = a->y;
   m.guidance_s = 0;
+  m.reason = msg::sanitizedText(heuristic_->lastReason());
   bus_.publish(msg::channel::kSuggestion, m);
   if (verbose_) spdlog::info("suggestion {}: {}", m.action_id, planner::describe(*a));
 }

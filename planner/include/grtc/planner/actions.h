@@ -55,6 +55,9 @@ class ActionSource {
   /// proposing (the heuristic's approach-state filter); 0 for sources that
   /// propose as they are told.
   virtual long long filteredProposals() const { return 0; }
+  /// Why the last next() returned what it did, in one line ("" when the
+  /// source does not say: a recording, an operator).
+  virtual std::string lastReason() const { return {}; }
   /// Whether a failed reach (in the history as a reach outcome with
   /// failed_phase "reach") makes the source propose something else. The
   /// session then gives a reach a bounded attempt (GuidedConfig::reach_attempt_s)

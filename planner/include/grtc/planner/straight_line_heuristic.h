@@ -164,7 +164,7 @@ class StraightLineHeuristic : public ActionSource {
 
   /// Why the last next() returned what it did, e.g. "no free target for obj_3
   /// outside the swept volume after 2000 draws".
-  const std::string& lastReason() const { return decision_.reason; }
+  std::string lastReason() const override { return decision_.reason; }
   const HeuristicDecision& lastDecision() const { return decision_; }
   const HeuristicConfig& config() const { return config_; }
   /// Targets skipped for want of an approaching state, summed over every
