@@ -28,6 +28,8 @@ struct Options {
   double push_time_limit_s = 10.0;
   unsigned seed = 1;
   double reach_probe_s = planner::GuidedConfig{}.reach_probe_s;
+  bool short_blocked_probes = planner::GuidedConfig{}.short_blocked_probes;
+  double blocked_probe_sampling_s = planner::GuidedConfig{}.blocked_probe_sampling_s;
   bool background_reach = false;
   bool json = false;
   std::string plan_out;
@@ -55,6 +57,8 @@ int run(const Options& opt) {
   config.pushing_time_s = opt.push_time_limit_s;
   config.seed = opt.seed;
   config.reach_probe_s = opt.reach_probe_s;
+  config.short_blocked_probes = opt.short_blocked_probes;
+  config.blocked_probe_sampling_s = opt.blocked_probe_sampling_s;
   auto scene = sim::Scene::loadFile(opt.scene);
   auto source = planner::makeActionSource(opt.source, opt.seed);
 
@@ -120,6 +124,13 @@ int main(int argc, char** argv) {
   app.add_option("--seed", opt.seed, "session seed")->capture_default_str();
   app.add_option("--reach-probe", opt.reach_probe_s,
                  "reach probes between actions: first budget, seconds (doubles on an unchanged state; 0: none)")
+      ->capture_default_str();
+  app.add_option("--short-blocked-probes", opt.short_blocked_probes,
+                 "probes follow the proposal: none before a proposed reach, and before a proposed push on a new "
+                 "state only the straight paths and --blocked-probe-sampling seconds of sampling")
+      ->capture_default_str();
+  app.add_option("--blocked-probe-sampling", opt.blocked_probe_sampling_s,
+                 "sampling after the straight paths of a short probe, seconds")
       ->capture_default_str();
   app.add_flag("--background-reach", opt.background_reach,
                "plan the reach on a thread of its own beside the actions instead of probes between them "

@@ -54,7 +54,11 @@ class Session {
       if (stopped()) return finish("cancelled");
       if (remaining() <= 0) return finish("out_of_time");
       if (result_.proposed_actions >= config_.max_actions) return finish("max_actions");
-      if (std::optional<SessionResult> done = reachBeside(index)) return *done;
+      // Interleaved probes with a budget for blocked states go after the
+      // guidance: what the source proposes says whether the way looks open.
+      const bool probe_after = probesAfterGuidance();
+      if (!probe_after)
+        if (std::optional<SessionResult> done = reachBeside(index)) return *done;
       if (remaining() <= 0) return finish("out_of_time");
       report("guidance", index, "", 0, 0);
       const auto t_guidance = Clock::now();
@@ -62,6 +66,10 @@ class Session {
       const std::optional<HighLevelAction> action = source_.next(world_, history);
       const double guidance_s = secondsSince(t_guidance);
       result_.guidance_time_s += guidance_s;
+      if (probe_after) {
+        if (std::optional<SessionResult> done = reachBeside(index, action ? &*action : nullptr)) return *done;
+        if (remaining() <= 0) return finish("out_of_time");
+      }
       if (!action && !stopped() && remaining() > 0)
         if (std::optional<SessionResult> done = awaitBackground(index)) return *done;
       if (!action) return finish(stopped() ? "cancelled" : remaining() <= 0 ? "out_of_time" : "source_exhausted");
@@ -279,12 +287,19 @@ class Session {
 
   // The reach beside the actions: on capacity of its own when the backends
   // have it (BackgroundReach), else probes interleaved with the actions.
-  std::optional<SessionResult> reachBeside(int index) {
+  // Probes after the guidance (GuidedConfig::short_blocked_probes): only
+  // when they interleave (no reach beside the actions).
+  bool probesAfterGuidance() const {
+    return config_.short_blocked_probes && !(background_ && background_->available());
+  }
+
+  // `proposal`: the source's next action when the probe follows the guidance.
+  std::optional<SessionResult> reachBeside(int index, const HighLevelAction* proposal = nullptr) {
     if (background_ && !background_->available() && !background_state_.empty()) {
       background_->stop();  // no capacity any more (a worker gone): probes until there is
       background_state_.clear();
     }
-    if (!background_ || !background_->available()) return probeReach(index);
+    if (!background_ || !background_->available()) return probeReach(index, proposal);
     if (std::optional<SessionResult> done = takeBackground()) return done;
     if (result_.final_state != background_state_) {
       // The latest verified state is new: plan the reach from it, with all
@@ -337,11 +352,19 @@ class Session {
   // A reach planned from the latest verified state between actions
   // (GuidedConfig::reach_probe_s): the session's result when it succeeded or
   // ended the session, nothing otherwise.
-  std::optional<SessionResult> probeReach(int index) {
+  // With a proposal (probes after the guidance, short_blocked_probes): none
+  // before the source's own reach (planned next, from the same state), and a
+  // proposed push on a new state gets the straight paths and at most
+  // blocked_probe_sampling_s of sampling.
+  std::optional<SessionResult> probeReach(int index, const HighLevelAction* proposal = nullptr) {
     if (config_.reach_probe_s <= 0 || config_.stop_before_reach) return std::nullopt;
+    if (proposal && proposal->isReach()) return std::nullopt;
     const bool new_state = result_.final_state != probe_state_;
     if (!new_state && result_.reach_probe_time_s > config_.reach_probe_share * elapsed()) return std::nullopt;
-    probe_budget_s_ = new_state ? config_.reach_probe_s : 2.0 * probe_budget_s_;
+    const bool short_probe = new_state && proposal && config_.short_blocked_probes;
+    // After a short probe the same state's next one samples for reach_probe_s.
+    probe_budget_s_ = new_state ? config_.reach_probe_s : short_budget_ ? config_.reach_probe_s : 2.0 * probe_budget_s_;
+    short_budget_ = short_probe;
     const double budget = std::min(probe_budget_s_, remaining());
     if (budget <= 0) return std::nullopt;
     probe_state_ = result_.final_state;
@@ -352,7 +375,9 @@ class Session {
     const ReachAttempt spec{budget,
                             subproblemSeed(config_.seed, index, SubproblemKind::kReach) * 2654435761u +
                                 static_cast<unsigned>(result_.reach_probes),
-                            new_state, true};
+                            new_state, true,
+                            short_probe ? config_.blocked_probe_sampling_s : std::numeric_limits<double>::infinity(),
+                            short_probe ? config_.blocked_probe_paths : 0};
     return reach(index, spec);
   }
 
@@ -363,6 +388,8 @@ class Session {
     unsigned seed;
     bool try_direct;
     bool probe;
+    double sampling_limit_s = std::numeric_limits<double>::infinity();
+    int direct_path_limit = 0;
   };
 
   // The session's result, or nothing when a failed execution leaves time to
@@ -376,6 +403,8 @@ class Session {
     if (bounded) {
       sub.config.seed = attempt->seed;
       sub.config.try_direct = sub.config.try_direct && attempt->try_direct;
+      sub.config.sampling_limit_s = attempt->sampling_limit_s;
+      sub.config.direct_path_limit = attempt->direct_path_limit;
     }
     const PlanResult r = solver_.solve(sub);
     result_.reach_time_s += r.planning_time_s;
@@ -450,6 +479,7 @@ class Session {
   int current_index_ = 0;
   sim::Snapshot probe_state_;     ///< the state the last reach probe started from
   double probe_budget_s_ = 0.0;   ///< that probe's budget (doubles on the same state)
+  bool short_budget_ = false;     ///< that probe was a short one (short_blocked_probes)
   double attempt_budget_s_ = 0.0; ///< the last bounded reach attempt's budget (doubles)
   const Clock::time_point t0_;
   SessionResult result_;
@@ -474,6 +504,10 @@ void validate(const GuidedConfig& c) {
   if (!(c.reach_attempt_s >= 0))
     throw InputError(fmt::format("reach attempt time must be at least 0 s, got {}", c.reach_attempt_s));
   if (!(c.reach_probe_s >= 0)) throw InputError(fmt::format("reach probe time must be at least 0 s, got {}", c.reach_probe_s));
+  if (c.blocked_probe_paths < 0)
+    throw InputError(fmt::format("blocked probe straight paths must be at least 0, got {}", c.blocked_probe_paths));
+  if (!(c.blocked_probe_sampling_s >= 0))
+    throw InputError(fmt::format("blocked probe sampling time must be at least 0 s, got {}", c.blocked_probe_sampling_s));
   if (!(c.reach_probe_share > 0 && c.reach_probe_share <= 1))
     throw InputError(fmt::format("reach probe share must be in (0, 1], got {}", c.reach_probe_share));
   validateShelfClearance(c.margins.shelf_clearance_m);

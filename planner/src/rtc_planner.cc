@@ -60,6 +60,10 @@ void validate(const RtcConfig& c) {
   positive(c.bounds.linear_mps, "linear twist bound");
   positive(c.bounds.angular_rps, "angular twist bound");
   positive(c.space.projection_cell_m, "KPIECE cell size");
+  if (c.direct_path_limit < 0)
+    throw InputError(fmt::format("straight path limit must be at least 0, got {}", c.direct_path_limit));
+  if (!(c.sampling_limit_s >= 0))
+    throw InputError(fmt::format("sampling time limit must be at least 0 s, got {}", c.sampling_limit_s));
   if (!(c.goal_bias >= 0 && c.goal_bias <= 1))
     throw InputError(fmt::format("goal bias must be in [0, 1], got {}", c.goal_bias));
   validateShelfClearance(c.limits.shelf_clearance_m);
@@ -156,7 +160,9 @@ PlanResult planRtc(const std::shared_ptr<const sim::Scene>& scene, const sim::Sn
     std::vector<const WorldGoalTest*> stops;
     if (goal.direct_preferred) stops.push_back(&goal.direct_preferred);
     stops.push_back(&goal.reached);
-    const std::vector<BasePath> paths = goal.direct_paths(world);
+    std::vector<BasePath> paths = goal.direct_paths(world);
+    if (config.direct_path_limit > 0 && static_cast<int>(paths.size()) > config.direct_path_limit)
+      paths.resize(static_cast<size_t>(config.direct_path_limit));
     for (const WorldGoalTest* stop : stops) {
       for (const BasePath& path : paths) {
         if (elapsed() >= config.time_limit_s || (config.should_stop && config.should_stop())) break;
@@ -175,6 +181,15 @@ PlanResult planRtc(const std::shared_ptr<const sim::Scene>& scene, const sim::Sn
     }
   }
 
+  // Sampling gets what is left of the time limit, capped by sampling_limit_s.
+  const double sampling_end = std::min(config.time_limit_s, elapsed() + config.sampling_limit_s);
+  if (config.sampling_limit_s <= 0) {
+    PlanResult none;
+    none.planning_time_s = elapsed();
+    none.failure_reason = config.should_stop && config.should_stop() ? "cancelled" : "timeout";
+    none.stats.physics_steps = world.stepCount();
+    return none;
+  }
   StateSpaceConfig space_config = config.space;
   world.restore(start);
   space_config.must_contain.push_back(world.robotPose());
@@ -224,7 +239,7 @@ PlanResult planRtc(const std::shared_ptr<const sim::Scene>& scene, const sim::Sn
                           propagator->validPropagations()});
     }
     if (config.should_stop && config.should_stop()) cancelled = true;
-    return cancelled || e >= config.time_limit_s;
+    return cancelled || e >= sampling_end;
   });
   const ob::PlannerStatus status = setup.solve(ptc);
 

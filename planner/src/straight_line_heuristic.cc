@@ -89,6 +89,9 @@ StraightLineHeuristic::StraightLineHeuristic(HeuristicConfig config, uint64_t se
   require(c.end_depth_max_shift_m >= 0 && c.end_lateral_max_shift_m >= 0,
           "end pose shifts must not be negative");
   require(c.end_shift_step_m > 0 && c.end_yaw_step_rad > 0, "end pose steps must be positive");
+  require(c.remembered_lines >= 0, "remembered_lines must not be negative");
+  require(c.predicted_retreat_m >= 0 && c.max_next_line_checks >= 1,
+          "predicted_retreat_m >= 0 and max_next_line_checks >= 1");
 }
 
 std::string StraightLineHeuristic::name() const {
@@ -262,11 +265,36 @@ TargetChoice StraightLineHeuristic::placeTarget(const sim::World& world, const R
   // The session's own check (GuidedSession: approachStates on the world it
   // passes to next(), so with its ValidityLimits): a target it cannot
   // approach fails there without planning, so it is not a proposal.
+  std::vector<ApproachState> states;  // of the last approachable() call
   auto approachable = [&](double x, double y) {
+    states.clear();
     if (!c.require_approach_state) return true;
-    if (!approachStates(scratch(world), world, index, x, y, c.approach).empty()) return true;
+    states = approachStates(scratch(world), world, index, x, y, c.approach);
+    if (!states.empty()) return true;
     ++out.filtered;
     return false;
+  };
+  // (k) Would the object be in a line again after the push? A push succeeds
+  // as soon as the object's centre enters the target disc, and a straight
+  // push stops there: the object lands target_radius_m short of the target,
+  // on the way from where it is. The robot then stands at the approaching
+  // state moved by the object's displacement, backed off by the retreat, and
+  // the next line runs from there to the same grasp.
+  auto inNextLine = [&](double x, double y) {
+    const double dx = x - p.x, dy = y - p.y, d = std::hypot(dx, dy);
+    const double f = d > c.target_radius_m ? (d - c.target_radius_m) / d : 0.0;
+    const double lx = p.x + f * dx, ly = p.y + f * dy;  // where it lands
+    if (sweep.intersectsDisc(lx, ly, r + c.margin_m)) return true;  // still in this line
+    Pose2 gripper = states.empty() ? Pose2{p.x, p.y, std::atan2(dy, dx)} : states.front().gripper;
+    gripper.x += lx - p.x;
+    gripper.y += ly - p.y;
+    Pose2 base = basePoseOfGripper(scene, gripper);
+    base.x -= c.predicted_retreat_m * std::cos(base.yaw);
+    base.y -= c.predicted_retreat_m * std::sin(base.yaw);
+    const RobotFootprint& fp = footprint(world);
+    const SweptVolume next_line(fp, interpolateStraight(base, sweep.end_base, fp.reach_m, c.sweep_step_m,
+                                                        c.sweep_step_rad));
+    return next_line.intersectsDisc(lx, ly, r + c.margin_m);
   };
 
   const uint64_t stream_key = stream * 0x10001ull + static_cast<uint64_t>(index);
@@ -299,7 +327,12 @@ TargetChoice StraightLineHeuristic::placeTarget(const sim::World& world, const R
       const double wall_gap = std::min({w.clearance_cap_m, k.x - r - shelf.x_min,
                                         shelf.x_max - k.x - r, k.y - r - shelf.y_min,
                                         shelf.y_max - k.y - r});
-      const double score = w.sweep_clearance * sweep_gap + w.object_clearance * object_gap +
+      // (j) Out of the lines of earlier decisions, where possible.
+      int remembered_hits = 0;
+      for (const ReachSweep* line : remembered_)
+        remembered_hits += line->intersectsDisc(k.x, k.y, r + c.margin_m);
+      const double score = -w.remembered_line * remembered_hits +
+                           w.sweep_clearance * sweep_gap + w.object_clearance * object_gap +
                            w.wall_clearance * wall_gap - w.distance * dist + w.sideways * across -
                            w.backwards * std::max(0.0, -along) +
                            (side(k.x, k.y) == free_side ? w.free_side : 0.0);
@@ -310,16 +343,31 @@ TargetChoice StraightLineHeuristic::placeTarget(const sim::World& world, const R
     // order until one passes, usually the first.
     std::stable_sort(ranked.begin(), ranked.end(),
                      [](const auto& a, const auto& b) { return a.first > b.first; });
+    std::optional<Candidate> in_the_way;  // (k) the best approachable one that would be in the next line
     for (const auto& [score, i] : ranked) {
       const Candidate& k = candidates[i];
       if (!approachable(k.x, k.y)) {
         if (out.filtered >= c.max_approach_checks) break;
         continue;
       }
+      if (c.predict_next_line && inNextLine(k.x, k.y)) {
+        ++out.in_next_line;
+        if (!in_the_way) in_the_way = k;
+        if (out.in_next_line < c.max_next_line_checks) continue;
+        break;
+      }
+      in_the_way.reset();
       out.found = true;
       out.x = k.x;
       out.y = k.y;
       out.near_regime = k.near;
+      return true;
+    }
+    if (in_the_way) {  // every one checked would be in the way again: the best of them
+      out.found = true;
+      out.x = in_the_way->x;
+      out.y = in_the_way->y;
+      out.near_regime = in_the_way->near;
       return true;
     }
     return false;
@@ -443,6 +491,10 @@ std::optional<HighLevelAction> StraightLineHeuristic::nextImproved(
     double& m;
     ~ResetMargin() { m = 0.0; }
   } reset{extra_margin_m_};
+  struct ForgetLines {
+    std::vector<const ReachSweep*>& lines;
+    ~ForgetLines() { lines.clear(); }
+  } forget{remembered_};  // placeTarget() called on its own keeps no memory
   // (d) Among the direct line and lines with other final yaws, the one meeting
   // the fewest objects; ties keep the direct line (the paper's).
   const Pose2 g = world.gripperPose();
@@ -511,6 +563,15 @@ std::optional<HighLevelAction> StraightLineHeuristic::nextImproved(
   }
   decision_.sweep = std::move(best);
   const ReachSweep& s = decision_.sweep;
+  // (j) The lines of the earlier calls (shorter histories) are remembered;
+  // a call on a history seen before replaces what that call remembered.
+  remembered_.clear();
+  if (c.remembered_lines > 0) {
+    while (!lines_.empty() && lines_.back().first >= history.size()) lines_.pop_back();
+    const size_t n = lines_.size(), keep = static_cast<size_t>(c.remembered_lines);
+    for (size_t i = n > keep ? n - keep : 0; i < n; ++i) remembered_.push_back(&lines_[i].second);
+    lines_.emplace_back(history.size(), s);
+  }
   if (s.blockers.empty()) {
     decision_.reason = fmt::format("nothing meets the straight reach (final yaw {:.2f}{}{}): reach",
                                    s.end_gripper.yaw, line_note,

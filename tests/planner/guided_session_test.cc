@@ -3,6 +3,7 @@
 
 #include <cmath>
 #include <fstream>
+#include <limits>
 
 #include "grtc/common/errors.h"
 #include "grtc/planner/guided_session.h"
@@ -317,6 +318,79 @@ TEST(GuidedSession, ReachProbesStayWithinTheirShareAndBudget) {
   EXPECT_THROW(runBlocked(scene, bad), InputError);
   bad = config;
   bad.reach_probe_s = -1;
+  EXPECT_THROW(runBlocked(scene, bad), InputError);
+}
+
+// Records the subproblems a session asks for and plans none of them.
+class RecordingSolver : public SubproblemSolver {
+ public:
+  PlanResult solve(const Subproblem& sub) override {
+    seen.push_back(sub);
+    PlanResult none;
+    none.failure_reason = "timeout";
+    return none;
+  }
+  std::vector<Subproblem> seen;
+};
+
+TEST(GuidedSession, ShortBlockedProbesFollowTheProposal) {
+  auto scene = test::load(blockedSpec());
+  GuidedConfig config = blockedConfig();
+  config.reach_probe_s = 3.0;
+  // A push (rejected: no such object, so the state stays), then nothing.
+  auto pushOnly = [&](bool short_probes) {
+    config.short_blocked_probes = short_probes;
+    ScriptedSource source({HighLevelAction::push("no_such_object", 1.50, 0.15)}, "bad push");
+    RecordingSolver solver;
+    SessionBackends backends;
+    backends.solver = &solver;
+    const SessionResult r = runGuidedSession(scene, sim::World(scene).snapshot(), source, config, {}, backends);
+    EXPECT_EQ(r.failure_reason, "source_exhausted");
+    return solver.seen;
+  };
+  // Off: a probe of reach_probe_s before each guidance, doubling on the same state.
+  const std::vector<Subproblem> before = pushOnly(false);
+  ASSERT_EQ(before.size(), 2u);
+  EXPECT_EQ(before[0].config.time_limit_s, 3.0);
+  EXPECT_TRUE(before[0].config.try_direct);
+  EXPECT_EQ(before[0].config.sampling_limit_s, std::numeric_limits<double>::infinity());
+  EXPECT_EQ(before[1].config.time_limit_s, 6.0);
+  EXPECT_FALSE(before[1].config.try_direct);
+  // On: the proposed push makes the new state's probe its straight paths
+  // only; the same state's next probe (the source has nothing more) samples
+  // for reach_probe_s.
+  const std::vector<Subproblem> after = pushOnly(true);
+  ASSERT_EQ(after.size(), 2u);
+  EXPECT_EQ(after[0].kind, SubproblemKind::kReach);
+  EXPECT_TRUE(after[0].config.try_direct);
+  EXPECT_EQ(after[0].config.sampling_limit_s, 0.0);
+  EXPECT_EQ(after[0].config.direct_path_limit, config.blocked_probe_paths);
+  EXPECT_EQ(after[1].config.direct_path_limit, 0);
+  EXPECT_EQ(before[0].config.direct_path_limit, 0);
+  EXPECT_EQ(after[1].config.time_limit_s, 3.0);
+  EXPECT_FALSE(after[1].config.try_direct);
+  EXPECT_EQ(after[1].config.sampling_limit_s, std::numeric_limits<double>::infinity());
+  config.blocked_probe_sampling_s = 0.5;
+  EXPECT_EQ(pushOnly(true)[0].config.sampling_limit_s, 0.5);
+
+  // The source asks to reach at once: no probe in front of it.
+  config.overall_time_s = 2;
+  auto reachOnly = [&](bool short_probes) {
+    config.short_blocked_probes = short_probes;
+    ScriptedSource source({HighLevelAction::reach()}, "reach only");
+    RecordingSolver solver;
+    SessionBackends backends;
+    backends.solver = &solver;
+    return runGuidedSession(scene, sim::World(scene).snapshot(), source, config, {}, backends).reach_probes;
+  };
+  EXPECT_EQ(reachOnly(false), 1);
+  EXPECT_EQ(reachOnly(true), 0);
+
+  GuidedConfig bad = config;
+  bad.blocked_probe_sampling_s = -1;
+  EXPECT_THROW(runBlocked(scene, bad), InputError);
+  bad = config;
+  bad.blocked_probe_paths = -1;
   EXPECT_THROW(runBlocked(scene, bad), InputError);
 }
 

@@ -435,6 +435,82 @@ TEST(HeuristicImproved, RetriesAFailedObjectWithADifferentTargetThenMovesOn) {
   EXPECT_EQ(paper.next(world, history)->object, "near");
 }
 
+// Rule (j): an object beside the straight corridor L0 (the first line) is in
+// the way of the line from a robot moved to that side (L1). Out of L1 it can
+// go back across into L0 or further out; with the line remembered, never
+// into L0 while there is a target clear of both.
+TEST(HeuristicImproved, RememberedLinesKeepTargetsOutOfTheEarlierCorridor) {
+  const double y = startGripperY();
+  auto scene = test::load(corridorSpec({sim::cylinderAt("b", 1.50, y + 0.12)}));
+  const double r = scene->objects()[scene->objectIndex("b")].footprint_radius_m;
+  int in_l0_without = 0, in_l0_with = 0;
+  for (uint64_t seed = 1; seed <= 20; ++seed) {
+    for (int remembered : {0, 2}) {
+      HeuristicConfig c = improvedDirectConfig();
+      c.remembered_lines = remembered;
+      StraightLineHeuristic h(c, seed);
+      sim::World world(scene);
+      const auto first = h.next(world, {});
+      ASSERT_TRUE(first && first->isReach()) << h.lastReason();  // b is beside L0
+      const ReachSweep l0 = h.lastDecision().sweep;
+      const Pose2 base = world.robotPose();
+      world.setRobotPose({base.x, base.y + 0.2, base.yaw});
+      const std::vector<ActionOutcome> history{{*first, false, "reach", "timeout"}};
+      const auto second = h.next(world, history);
+      ASSERT_TRUE(second && !second->isReach()) << h.lastReason();
+      ASSERT_EQ(second->object, "b") << h.lastReason();
+      const bool in_l0 = l0.intersectsDisc(second->x, second->y, r + c.margin_m);
+      (remembered ? in_l0_with : in_l0_without) += in_l0;
+      // The same history again: the same action (the second line replaces itself).
+      const auto again = h.next(world, history);
+      ASSERT_TRUE(again);
+      EXPECT_EQ(again->x, second->x);
+      EXPECT_EQ(again->y, second->y);
+    }
+  }
+  std::printf("targets in L0: %d without memory, %d with\n", in_l0_without, in_l0_with);
+  EXPECT_GT(in_l0_without, 0);  // the scenario matters
+  EXPECT_EQ(in_l0_with, 0);
+  HeuristicConfig bad;
+  bad.remembered_lines = -1;
+  EXPECT_THROW(StraightLineHeuristic(bad, 1), InputError);
+}
+
+// Rule (k): a push succeeds once the object's centre is in the target disc,
+// so a straight push leaves it target_radius_m short of the target. With the
+// prediction on, the landing point is clear of the current line (and of the
+// line from where the robot will stand) whenever a candidate allows it.
+TEST(HeuristicImproved, PredictedLandingLeavesTheLineClear) {
+  const double y = startGripperY();
+  auto scene = test::load(corridorSpec({sim::cylinderAt("b", 1.50, y)}));
+  const double r = scene->objects()[scene->objectIndex("b")].footprint_radius_m;
+  const Pose2 b{1.50, y, 0.0};
+  int landing_in_line[2] = {0, 0};
+  int passed_over = 0;
+  for (uint64_t seed = 1; seed <= 20; ++seed) {
+    for (bool predict : {false, true}) {
+      HeuristicConfig c = improvedDirectConfig();
+      c.predict_next_line = predict;
+      c.weights.sweep_clearance = 0;  // the score alone no longer keeps the whole disc clear
+      StraightLineHeuristic h(c, seed);
+      sim::World world(scene);
+      const auto a = h.next(world, {});
+      ASSERT_TRUE(a && a->object == "b") << h.lastReason();
+      const double dx = a->x - b.x, dy = a->y - b.y, d = std::hypot(dx, dy);
+      const double f = (d - c.target_radius_m) / d;
+      landing_in_line[predict] += h.lastDecision().sweep.intersectsDisc(b.x + f * dx, b.y + f * dy, r + c.margin_m);
+      if (predict) passed_over += h.lastDecision().target.in_next_line;
+    }
+  }
+  std::printf("landing in the line: %d without the prediction, %d with (%d candidates passed over)\n",
+              landing_in_line[0], landing_in_line[1], passed_over);
+  EXPECT_GT(landing_in_line[0], 0);  // the scenario matters
+  EXPECT_EQ(landing_in_line[1], 0);
+  HeuristicConfig bad;
+  bad.max_next_line_checks = 0;
+  EXPECT_THROW(StraightLineHeuristic(bad, 1), InputError);
+}
+
 // --- The approach filter -----------------------------------------------------
 
 HeuristicConfig unfiltered(HeuristicConfig c) {

@@ -71,6 +71,62 @@ TEST(RtcPlanner, ReportsTimeoutWithoutPlan) {
   EXPECT_TRUE(r.plan.controls.empty());
 }
 
+TEST(RtcPlanner, SamplingLimitCapsTheSamplingAfterTheStraightPaths) {
+  auto scene = easyScene();
+  sim::World world(scene);
+  RtcConfig config;
+  config.time_limit_s = 30.0;
+  config.sampling_limit_s = 0.0;  // straight paths only (none here: try_direct is off)
+  const PlanResult none = planRtc(scene, world.snapshot(), reachGoal(), config);
+  EXPECT_FALSE(none.success);
+  EXPECT_EQ(none.failure_reason, "timeout");
+  EXPECT_EQ(none.stats.propagations, 0);
+  EXPECT_LT(none.planning_time_s, 1.0);
+  // The straight reach is taken whatever the cap.
+  config.try_direct = true;
+  const PlanResult direct = planRtc(scene, world.snapshot(), reachGoal(), config);
+  ASSERT_TRUE(direct.success) << direct.failure_reason;
+  EXPECT_TRUE(direct.direct);
+  // Sampling stops at the cap, long before the time limit (0.05 s is far too
+  // little for this reach, as ReportsTimeoutWithoutPlan shows).
+  auto blocked = test::load(test::easyReachSpec(0.25));
+  sim::World bw(blocked);
+  config.try_direct = false;
+  config.time_limit_s = 30.0;
+  config.sampling_limit_s = 0.05;
+  const PlanResult capped = planRtc(blocked, bw.snapshot(), reachGoal(), config);
+  EXPECT_FALSE(capped.success);
+  EXPECT_LT(capped.planning_time_s, 10.0);
+  config.sampling_limit_s = -1;
+  EXPECT_THROW(planRtc(blocked, bw.snapshot(), reachGoal(), config), InputError);
+}
+
+TEST(RtcPlanner, DirectPathLimitDrivesOnlyTheFirstPaths) {
+  auto scene = easyScene();
+  sim::World world(scene);
+  // A first path that goes nowhere (the robot stays put: no grasp), then the
+  // reach's own straight paths.
+  GoalSpec goal = reachGoal();
+  const auto own = goal.direct_paths;
+  goal.direct_paths = [own](const sim::World& w) {
+    std::vector<BasePath> paths{{w.robotPose()}};
+    for (const BasePath& p : own(w)) paths.push_back(p);
+    return paths;
+  };
+  RtcConfig config;
+  config.time_limit_s = 30.0;
+  config.try_direct = true;
+  config.sampling_limit_s = 0.0;
+  config.direct_path_limit = 1;
+  EXPECT_FALSE(planRtc(scene, world.snapshot(), goal, config).success);
+  config.direct_path_limit = 2;
+  const PlanResult r = planRtc(scene, world.snapshot(), goal, config);
+  ASSERT_TRUE(r.success) << r.failure_reason;
+  EXPECT_TRUE(r.direct);
+  config.direct_path_limit = -1;
+  EXPECT_THROW(planRtc(scene, world.snapshot(), goal, config), InputError);
+}
+
 TEST(RtcPlanner, RejectsBadConfiguration) {
   auto scene = test::load(test::easyReachSpec(0.25));
   sim::World world(scene);

@@ -71,6 +71,23 @@ struct GuidedConfig {
   /// the operator's actions).
   double reach_probe_s = 3.0;
   double reach_probe_share = 0.5;
+  /// Interleaved probes only (`short_blocked_probes`): the probe follows the
+  /// source's proposal instead of preceding it. When the source proposes a
+  /// push (its straight line is blocked), the probe on a new state drives its
+  /// straight paths and samples for at most `blocked_probe_sampling_s` after
+  /// them (within reach_probe_s); the next probe on the same state samples for
+  /// reach_probe_s, then doubling as before. A proposed reach gets no probe (it
+  /// is planned next, from the same state). Why: on bench_real every reach a
+  /// probe found but one came from its straight paths (20 of 21; 26 of 26 on
+  /// bench), while the sampling after them cost most of the probes' time.
+  /// On by default: HELPER_NOTES.md (quick profile, bench_real and bench).
+  bool short_blocked_probes = true;
+  double blocked_probe_sampling_s = 0.0;
+  /// A short probe drives only the reach's first this many straight paths
+  /// (reachGoal: 3 per final yaw, the yaw facing the goal first, then 0; 0:
+  /// all 18). Of the 29 reaches straight paths found in the sessions measured
+  /// (HELPER_NOTES.md), every one was among the first 6.
+  int blocked_probe_paths = 6;
   /// When the source reconsiders a failed reach (ActionSource::
   /// reconsidersFailedReach: the improved heuristic), its "reach" gets this
   /// budget (doubling after each failed one) instead of all the time left;

@@ -10,6 +10,7 @@
 #pragma once
 
 #include <functional>
+#include <limits>
 #include <memory>
 #include <optional>
 #include <string>
@@ -62,6 +63,14 @@ struct RtcConfig {
   /// the first that stays valid and reaches the goal is the plan. Costs a few
   /// ms; off for the paper's baselines.
   bool try_direct = false;
+  /// Sampling after the straight paths stops after this many seconds (or at
+  /// time_limit_s, whichever comes first); 0: none, only the straight paths.
+  /// In-process only: plan requests to workers do not carry it (they sample
+  /// until time_limit_s).
+  double sampling_limit_s = std::numeric_limits<double>::infinity();
+  /// Only the first this many of the goal's straight paths (0: all of them).
+  /// In-process only, like sampling_limit_s.
+  int direct_path_limit = 0;
   /// The validity rules every state of the plan must keep (a shelf clearance
   /// for plans a robot executes); the defaults are the paper's.
   sim::ValidityLimits limits;

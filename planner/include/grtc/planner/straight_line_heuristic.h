@@ -24,6 +24,7 @@
 #pragma once
 
 #include <cstdint>
+#include <deque>
 #include <memory>
 #include <optional>
 #include <string>
@@ -48,6 +49,10 @@ struct TargetScoreWeights {
   double sideways = 0.05;         ///< for a push across the reach line (|sin| of the angle)
   double backwards = 0.1;         ///< penalty for a push towards the robot (cos < 0)
   double free_side = 0.03;        ///< bonus for the side of the line with more free space
+  /// Penalty per remembered reach line (HeuristicConfig::remembered_lines,
+  /// rule j) the target disc meets: larger than the other terms together, so
+  /// a candidate clear of them wins whenever there is one.
+  double remembered_line = 1.0;
 };
 
 struct HeuristicConfig {
@@ -108,6 +113,25 @@ struct HeuristicConfig {
   /// meets strictly fewer objects than the line it replaces.
   bool via_front_lines = false;
   double front_gap_m = 0.06;
+  /// (j) Targets stay out of the reach lines of the last `remembered_lines`
+  /// decisions too (a penalty, TargetScoreWeights::remembered_line, not a
+  /// constraint): the line moves with the robot after every push, and without
+  /// memory an object pushed out of one line was pushed into the next and
+  /// back (bench_real/scene_10: obj_4 to y -0.23, +0.16, -0.23, +0.15, ...).
+  /// Lines are remembered per history length, so a repeated call on the same
+  /// history gives the same action. 0: no memory; 3 by measurement
+  /// (HELPER_NOTES.md).
+  int remembered_lines = 3;
+  /// (k) Targets out of the predicted next line: after the push the robot
+  /// stands at the target's approaching state (approachStates' first, moved
+  /// by the object's displacement), backed off by `predicted_retreat_m` (the
+  /// session's retreat) along its -x, and the next line runs from there to the
+  /// same grasp. Candidates whose disc meets that line are passed over, up to
+  /// `max_next_line_checks` of them; when every one checked is, the best of
+  /// those is proposed. Off: no better in the measurement (HELPER_NOTES.md).
+  bool predict_next_line = false;
+  double predicted_retreat_m = 0.15;
+  int max_next_line_checks = 20;
   TargetScoreWeights weights;
 };
 
@@ -139,6 +163,9 @@ struct TargetChoice {
   /// Feasible draws skipped because approachStates() found no approaching
   /// state for them (require_approach_state).
   int filtered = 0;
+  /// Approachable candidates passed over because the object would be in the
+  /// predicted next line (HeuristicConfig::predict_next_line).
+  int in_next_line = 0;
 };
 
 /// What the last next() decided and why, for tests and displays.
@@ -219,6 +246,10 @@ class StraightLineHeuristic : public ActionSource {
   HeuristicDecision decision_;
   long long filtered_total_ = 0;
   double extra_margin_m_ = 0.0;  ///< added to margin_m by the sweeps of the current next()
+  /// (j) The line of each earlier decision, with the history length it was
+  /// made at; a deque, so that `remembered_` can point into it.
+  std::deque<std::pair<size_t, ReachSweep>> lines_;
+  std::vector<const ReachSweep*> remembered_;  ///< the lines the current next() keeps targets out of
   // The footprint depends only on the scene: computed once per scene.
   mutable std::shared_ptr<const sim::Scene> footprint_scene_;
   mutable RobotFootprint footprint_;
