@@ -10,6 +10,10 @@ find_package(fmt REQUIRED)
 find_package(spdlog REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(CAIRO REQUIRED IMPORTED_TARGET cairo)
+# libsodium (libsodium-dev): the lab key's message authentication (crypto_auth,
+# HMAC-SHA512-256), linked privately by grtc_bus only. Debian ships a .pc file
+# and no CMake config.
+pkg_check_modules(SODIUM REQUIRED IMPORTED_TARGET libsodium)
 find_package(Threads REQUIRED)
 
 # --- OMPL: the config exports variables, no target, and lists Boost dev links

@@ -9,6 +9,7 @@ PACKAGES=(
   libmujoco-dev libompl-dev liblcm-dev liblcm-bin libeigen3-dev
   libgtest-dev libcli11-dev nlohmann-json3-dev libfmt-dev libspdlog-dev
   libcairo2-dev iproute2 libncurses-dev tmux
+  libsodium-dev  # the lab key: message authentication (crypto_auth)
   ompl-demos  # ompl_benchmark_statistics: tests read our OMPL benchmark logs with it
 )
 

@@ -173,6 +173,9 @@ target_link_libraries(worker_tests PRIVATE grtc_worker)
 grtc_test(bus_tests lcm/bus_test.cc lcm/raw_bus_test.cc lcm/bus_fuzzer_test.cc lcm/wire_strings_test.cc
   lcm/exec_endpoint_test.cc)
 target_link_libraries(bus_tests PRIVATE grtc_wire grtc_bus_fuzz)
+# The lab key: signing, checking, the window, the e-stop exception, key files.
+grtc_test(auth_tests lcm/auth_test.cc)
+target_link_libraries(auth_tests PRIVATE grtc_bus grtc_bus_fuzz)
 grtc_test(common_tests common/clock_test.cc)
 target_link_libraries(common_tests PRIVATE grtc_common)
 
@@ -211,6 +214,17 @@ grtc_cli_test(bus_fuzz_unknown_channel --stderr "^grtc-bus-fuzz: --channels: 'NO
   ${fuzz_cli} --lcm-url memq:// --channels NOPE)
 grtc_cli_test(bus_fuzz_bad_rate --stderr "^grtc-bus-fuzz: --rate must be a positive number" 2
   ${fuzz_cli} --lcm-url memq:// --rate 0)
+# The lab key on the command line (docs/distributed.md, "The lab key").
+set(keygen_cli $<TARGET_FILE:grtc-keygen>)
+grtc_cli_test(keygen_new 0 ${keygen_cli} --force ${GRTC_CLI_OUT}/lab.key)
+grtc_cli_test(keygen_existing --stderr "^grtc-keygen: lab key .*easy.xml: cannot create \\(File exists" 2
+  ${keygen_cli} ${GRTC_SOURCE_DIR}/scenes/easy.xml)
+grtc_cli_test(estop_missing_key --stderr "^grtc-estop: lab key /nonexistent/lab.key: cannot open" 2
+  $<TARGET_FILE:grtc-estop> engage --key /nonexistent/lab.key --lcm-url memq://)
+grtc_cli_test(bus_fuzz_key_mode --stderr "^grtc-bus-fuzz: lab key .*easy.xml: mode 0[0-7]+, must be 0600 or stricter" 2
+  ${fuzz_cli} --lcm-url memq:// --key ${GRTC_SOURCE_DIR}/scenes/easy.xml)
+grtc_cli_test(bus_fuzz_mutate_channels --stderr "^grtc-bus-fuzz: --channels: not with --mutate" 2
+  ${fuzz_cli} --lcm-url memq:// --mutate --channels GRTC_SCENE)
 
 # The whole system as separate processes on a udpm bus of its own port per
 # test (the script adds a loopback multicast route where there is none).

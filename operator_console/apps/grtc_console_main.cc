@@ -17,6 +17,7 @@
 #include "grtc/console/console_node.h"
 #include "grtc/console/script_runner.h"
 #include "grtc/console/tui.h"
+#include "grtc/messaging/auth.h"
 #include "grtc/messaging/bus.h"
 #include "grtc/messaging/lcm_bus.h"
 
@@ -26,6 +27,7 @@ using namespace grtc;
 
 struct Options {
   std::string lcm_url;
+  std::string key_file;
   std::string session_id;
   std::string script;
   bool use_stdin = false;
@@ -48,7 +50,8 @@ int run(const Options& opt) {
   else
     spdlog::set_level(spdlog::level::off);
 
-  msg::Bus bus(msg::connect(msg::resolveUrl(opt.lcm_url)), msg::instanceId("console"));
+  msg::Bus bus(msg::connect(msg::resolveUrl(opt.lcm_url)), msg::instanceId("console"), systemClock(),
+               msg::labAuth(opt.key_file));
   console::ConsoleOptions copt;
   copt.session_id = opt.session_id;
   copt.snap_dir = opt.snap_dir;
@@ -78,6 +81,7 @@ int main(int argc, char** argv) {
       "Exit codes: 0 ok, 1 a scripted wait timed out or the session failed, 2 bad input\n"
       "(flags, a script line: file and line named), 3 internal error."};
   app.add_option("--lcm-url", opt.lcm_url, "default $LCM_DEFAULT_URL or " + std::string(msg::kProjectUrl));
+  app.add_option("--key", opt.key_file, msg::kKeyOptionHelp);
   app.add_option("--session-id", opt.session_id, "follow only this session (default: the latest)");
   auto* script = app.add_option("--script", opt.script, "run the commands of FILE, no terminal");
   app.add_flag("--stdin", opt.use_stdin, "run commands read from stdin, no terminal")->excludes(script);

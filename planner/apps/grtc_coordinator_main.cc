@@ -13,6 +13,7 @@
 #include "grtc/common/stop_signals.h"
 #include "grtc/common/tool_main.h"
 #include "grtc/coordinator/coordinator.h"
+#include "grtc/messaging/auth.h"
 #include "grtc/messaging/bus.h"
 #include "grtc/messaging/lcm_bus.h"
 #include "grtc/messaging/node_loop.h"
@@ -32,6 +33,7 @@ struct Options {
   std::string planner = "kpiece";
   bool open_loop = false;
   std::string lcm_url;
+  std::string key_file;
   bool json = false;
   std::string plan_out;
 };
@@ -59,7 +61,7 @@ int run(Options& opt) {
   opt.config.session.replan_after_execution = opt.config.executor == coordinator::ExecutorKind::kBridge && !opt.open_loop;
   msg::logToStderr("coordinator");
   auto lcm = msg::connect(msg::resolveUrl(opt.lcm_url));
-  msg::Bus bus(lcm, msg::instanceId("coordinator"));
+  msg::Bus bus(lcm, msg::instanceId("coordinator"), systemClock(), msg::labAuth(opt.key_file));
   coordinator::Coordinator coord(bus, opt.config);
   installStopSignals();
   // Lingers so that the final status and the last messages reach the log.
@@ -126,6 +128,7 @@ int main(int argc, char** argv) {
   app.add_option("--session-id", c.session_id, "default: s<UTC time>-<pid>");
   app.add_option("--log-dir", c.log_dir, "session logs (default $GRTC_LOG_DIR or ~/.local/state/grtc/sessions)");
   app.add_option("--lcm-url", opt.lcm_url, "default $LCM_DEFAULT_URL or " + std::string(msg::kProjectUrl));
+  app.add_option("--key", opt.key_file, msg::kKeyOptionHelp);
   app.add_flag("--json", opt.json, "one JSON object with the outcome on stdout");
   app.add_option("--plan-out", opt.plan_out, "write the executed plan here (docs/plan_format.md)");
   bool no_direct = false;

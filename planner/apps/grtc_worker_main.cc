@@ -10,6 +10,7 @@
 #include "grtc/common/errors.h"
 #include "grtc/common/stop_signals.h"
 #include "grtc/common/tool_main.h"
+#include "grtc/messaging/auth.h"
 #include "grtc/messaging/bus.h"
 #include "grtc/messaging/lcm_bus.h"
 #include "grtc/worker/worker.h"
@@ -20,6 +21,7 @@ using namespace grtc;
 
 struct Options {
   std::string lcm_url;
+  std::string key_file;
   std::string id;
   double heartbeat_hz = 4.0;
   double scene_wait_s = 5.0;
@@ -38,7 +40,7 @@ int run(const Options& opt) {
   msg::logToStderr("grtc-worker");
   const std::string url = msg::resolveUrl(opt.lcm_url);
   auto lcm = msg::connect(url);
-  msg::Bus bus(lcm, id);
+  msg::Bus bus(lcm, id, systemClock(), msg::labAuth(opt.key_file));
   installStopSignals();
   {
     worker::Worker w(bus, id, config);
@@ -58,6 +60,7 @@ int main(int argc, char** argv) {
       "Exit codes: 0 stopped by a signal, 2 bad input (flags, no bus), 3 internal error."};
   Options opt;
   app.add_option("--lcm-url", opt.lcm_url, "LCM url (default: $LCM_DEFAULT_URL, else the project's ttl=0 group)");
+  app.add_option("--key", opt.key_file, msg::kKeyOptionHelp);
   app.add_option("--id", opt.id, "worker id on the bus (default: worker-<host>-<pid>)");
   app.add_option("--heartbeat-hz", opt.heartbeat_hz, "heartbeat rate")->capture_default_str();
   app.add_option("--scene-wait", opt.scene_wait_s, "seconds a request waits for its scene before 'unknown_scene'")

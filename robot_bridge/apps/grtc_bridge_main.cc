@@ -12,6 +12,7 @@
 #include "grtc/common/errors.h"
 #include "grtc/common/stop_signals.h"
 #include "grtc/common/tool_main.h"
+#include "grtc/messaging/auth.h"
 #include "grtc/messaging/bus.h"
 #include "grtc/messaging/lcm_bus.h"
 #include "grtc/messaging/node_loop.h"
@@ -27,6 +28,7 @@ struct Options {
   bool open_loop = false;
   std::string workspace;
   std::string lcm_url;
+  std::string key_file;
   std::string id;
   bridge::BridgeConfig config;
   bridge::LcmBackendConfig lcm;
@@ -56,7 +58,7 @@ int run(Options& opt) {
   const std::string url = msg::resolveUrl(opt.lcm_url);
   const std::string id = opt.id.empty() ? msg::instanceId("bridge") : opt.id;
   auto lcm = msg::connect(url);
-  msg::Bus bus(lcm, id);
+  msg::Bus bus(lcm, id, systemClock(), msg::labAuth(opt.key_file));
 
   std::unique_ptr<bridge::RobotBackend> backend;
   std::string described;
@@ -126,6 +128,7 @@ int main(int argc, char** argv) {
   app.add_option("--mocap-timeout", opt.lcm.mocap_timeout_s, "lcm backend: an older mocap frame is lost, s")
       ->capture_default_str();
   app.add_option("--lcm-url", opt.lcm_url, "default $LCM_DEFAULT_URL or " + std::string(msg::kProjectUrl));
+  app.add_option("--key", opt.key_file, msg::kKeyOptionHelp);
   app.add_option("--id", opt.id, "sender id on the bus (default bridge-<host>-<pid>)");
   return runTool("grtc-bridge", app, argc, argv, [&] { return run(opt); });
 }

@@ -20,6 +20,7 @@
 #include "grtc/common/errors.h"
 #include "grtc/common/stop_signals.h"
 #include "grtc/common/tool_main.h"
+#include "grtc/messaging/auth.h"
 #include "grtc/messaging/bus.h"
 #include "grtc/messaging/lcm_bus.h"
 #include "grtc/messaging/node_loop.h"
@@ -36,6 +37,7 @@ struct Options {
   unsigned seed = 1;
   bridge::RobotSimConfig driver;
   std::string lcm_url;
+  std::string key_file;
   std::string id;
 };
 
@@ -62,7 +64,7 @@ int run(Options& opt) {
   const std::string url = msg::resolveUrl(opt.lcm_url);
   const std::string id = opt.id.empty() ? msg::instanceId("robot-sim") : opt.id;
   auto lcm = msg::connect(url);
-  msg::Bus bus(lcm, id);
+  msg::Bus bus(lcm, id, systemClock(), msg::labAuth(opt.key_file));
   opt.driver.scene_label = opt.scene;
   bridge::RobotSimDriver robot(bus, opt.driver, mjcf, p, start_state);
   installStopSignals();
@@ -111,6 +113,7 @@ int main(int argc, char** argv) {
   app.add_option("--pose-log", opt.driver.pose_log,
                  "write the base pose of every mocap frame and the command held to this file (one line per frame)");
   app.add_option("--lcm-url", opt.lcm_url, "default $LCM_DEFAULT_URL or " + std::string(msg::kProjectUrl));
+  app.add_option("--key", opt.key_file, msg::kKeyOptionHelp);
   app.add_option("--id", opt.id, "sender id on the bus (default robot-sim-<host>-<pid>)");
   return runTool("grtc-robot-sim", app, argc, argv, [&] { return run(opt); });
 }

@@ -10,6 +10,7 @@
 #include "grtc/common/errors.h"
 #include "grtc/common/stop_signals.h"
 #include "grtc/common/tool_main.h"
+#include "grtc/messaging/auth.h"
 #include "grtc/messaging/bus.h"
 #include "grtc/messaging/lcm_bus.h"
 #include "grtc/messaging/node_loop.h"
@@ -22,6 +23,7 @@ using namespace grtc;
 struct Options {
   std::string scene;
   std::string lcm_url;
+  std::string key_file;
   std::string id;
   sim_server::SimServerConfig config;
 };
@@ -32,7 +34,7 @@ int run(Options& opt) {
   const std::string url = msg::resolveUrl(opt.lcm_url);
   const std::string id = opt.id.empty() ? msg::instanceId("sim") : opt.id;
   auto lcm = msg::connect(url);
-  msg::Bus bus(lcm, id);
+  msg::Bus bus(lcm, id, systemClock(), msg::labAuth(opt.key_file));
   const std::string scene_id = scene.scene_id;
   sim_server::SimServer server(bus, std::move(scene), opt.config);
 
@@ -60,6 +62,7 @@ int main(int argc, char** argv) {
   Options opt;
   app.add_option("--scene", opt.scene, "scene MJCF file (docs/scenes.md)")->required();
   app.add_option("--lcm-url", opt.lcm_url, "LCM url (default: $LCM_DEFAULT_URL, else the project's ttl=0 group)");
+  app.add_option("--key", opt.key_file, msg::kKeyOptionHelp);
   app.add_option("--id", opt.id, "sender id on the bus (default sim-<host>-<pid>)");
   app.add_option("--state-rate", opt.config.state_rate_hz, "world state re-published at this rate, Hz (0: only on change)")
       ->capture_default_str();

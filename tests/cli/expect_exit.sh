@@ -1,6 +1,8 @@
 #!/bin/sh
 # Runs a command and checks its exact exit code (ctest's WILL_FAIL only knows
-# "non-zero"). With --stderr REGEX, the first line of stderr must match it too.
+# "non-zero"). With --stderr REGEX, the first line of stderr must match it too,
+# process log lines ("[12:34:56.789] role: level: ...", e.g. "no lab key")
+# left out.
 #   expect_exit.sh [--stderr REGEX] CODE command [args...]
 stderr_regex=""
 if [ "$1" = "--stderr" ]; then
@@ -22,8 +24,9 @@ if [ "$actual" -ne "$expected" ]; then
   echo "expect_exit.sh: expected exit code $expected, got $actual from: $*" >&2
   exit 1
 fi
-if [ -n "$stderr_regex" ] && ! head -n 1 "$err_file" | grep -Eq -- "$stderr_regex"; then
-  echo "expect_exit.sh: first stderr line does not match /$stderr_regex/" >&2
+if [ -n "$stderr_regex" ] &&
+  ! grep -Ev '^\[[0-9]{2}:[0-9]{2}:[0-9]{2}\.[0-9]{3}\] ' "$err_file" | head -n 1 | grep -Eq -- "$stderr_regex"; then
+  echo "expect_exit.sh: first stderr line (log lines left out) does not match /$stderr_regex/" >&2
   exit 1
 fi
 exit 0

@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <cerrno>
 #include <climits>
+#include <cmath>
 
 namespace grtc::msg {
 
@@ -25,10 +26,20 @@ void logToStderr(const std::string& role) {
   spdlog::set_pattern(fmt::format("[%H:%M:%S.%e] {}: %^%l%$: %v", role));
 }
 
-Bus::Bus(std::shared_ptr<RawBus> raw, std::string sender_id, const Clock& clock)
-    : raw_(std::move(raw)), sender_id_(std::move(sender_id)), clock_(clock) {}
+Bus::Bus(std::shared_ptr<RawBus> raw, std::string sender_id, const Clock& clock, BusAuth auth)
+    : raw_(std::move(raw)), sender_id_(std::move(sender_id)), clock_(clock), auth_(std::move(auth)) {}
+
+std::string Bus::outsideWindow(int64_t utime) const {
+  const int64_t now = clock_.wallUtime();
+  const int64_t window = auth_.window.count();
+  if (utime >= now - window && utime <= now + window) return "";
+  return fmt::format("published {:.1f} s {} this clock, outside the {:g} s window (a replay, or clocks not in sync)",
+                     std::abs(static_cast<double>(utime - now)) / 1e6, utime < now ? "before" : "after",
+                     static_cast<double>(window) / 1e6);
+}
 
 bool Bus::publishRaw(const std::string& channel, const void* data, size_t size) {
+  firstUse();
   if (!raw_->publish(channel, data, size)) {
     spdlog::warn("{}: the bus refused to publish {} bytes on {}", sender_id_, size, channel);
     return false;
@@ -36,9 +47,13 @@ bool Bus::publishRaw(const std::string& channel, const void* data, size_t size) 
   return true;
 }
 
-bool Bus::handle(int timeout_ms) { return raw_->handle(timeout_ms) >= 0; }
+bool Bus::handle(int timeout_ms) {
+  firstUse();
+  return raw_->handle(timeout_ms) >= 0;
+}
 
 bool Bus::dispatch(std::chrono::steady_clock::duration wait, int max_more) {
+  firstUse();
   const auto ms = std::chrono::ceil<std::chrono::milliseconds>(std::max(wait, std::chrono::steady_clock::duration::zero()));
   int r = raw_->handle(static_cast<int>(std::min<long long>(ms.count(), INT32_MAX)));
   for (int n = 0; r > 0 && n < max_more; ++n) r = raw_->handle(0);
@@ -60,11 +75,15 @@ void Bus::drop(std::string_view channel, Drop kind, const std::string& why) {
       case Drop::kInvalid: n = ++c.invalid; break;
       case Drop::kDuplicate: n = ++c.duplicate; return;  // routine on a lossy bus: counted, not logged
       case Drop::kRejected: n = ++c.rejected; break;
+      case Drop::kUnauthenticated: n = ++c.unauthenticated; break;
     }
   }
   // The first few of each kind, then every 100th: a flood stays readable.
   if (n <= 5 || n % 100 == 0) {
-    const char* what = kind == Drop::kMalformed ? "malformed" : kind == Drop::kInvalid ? "invalid" : "rejected";
+    const char* what = kind == Drop::kMalformed          ? "malformed"
+                       : kind == Drop::kInvalid          ? "invalid"
+                       : kind == Drop::kUnauthenticated ? "unauthenticated"
+                                                         : "rejected";
     spdlog::warn("{}: dropped {} message #{} on {}: {}", sender_id_, what, n, channel, why);
   }
 }
@@ -100,6 +119,7 @@ std::string Bus::countsSummary() const {
     add(c.invalid, "invalid");
     add(c.duplicate, "duplicate");
     add(c.rejected, "rejected");
+    add(c.unauthenticated, "unauthenticated");
     if (!line.empty()) out += fmt::format("{}{}: {}", out.empty() ? "" : "; ", channel, line);
   }
   return out.empty() ? "nothing received" : out;

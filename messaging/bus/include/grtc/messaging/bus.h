@@ -9,7 +9,17 @@
 // length fields, cmake/harden_lcm_decoders.cmake); problemIn() -> "invalid";
 // a (sender, seq) not newer than the last seen by that subscription ->
 // "duplicate" (dedup.h). A handler refusing the message by throwing
-// InputError -> "rejected". Each drop is counted and logged (rate-limited);
+// InputError -> "rejected".
+//
+// With a lab key (auth.h), publish() signs, and before anything else a
+// datagram without a tag the key verifies -> "unauthenticated" (never
+// decoded); after validation a signed header whose utime is outside the
+// window of this bus's wall clock -> "unauthenticated" too. The one
+// exception: an e-stop ENGAGE (estop_t COMMAND_ENGAGE on GRTC_ESTOP) is
+// obeyed signed or not, and an unsigned one never enters de-duplication (a
+// forged one cannot make a later genuine one look old); a RESET must be
+// signed. Without a key nothing is signed or checked, and a tag after an
+// encoding is ignored. Each drop is counted and logged (rate-limited);
 // the process keeps running. Any other exception from a handler is a bug: it
 // is counted as rejected too and then leaves handle()/dispatch() to the
 // caller.
@@ -19,6 +29,7 @@
 
 #include <spdlog/spdlog.h>
 
+#include <atomic>
 #include <chrono>
 #include <cstdint>
 #include <functional>
@@ -27,13 +38,17 @@
 #include <mutex>
 #include <string>
 #include <string_view>
+#include <type_traits>
 #include <vector>
 
 #include "grtc/common/clock.h"
 #include "grtc/common/errors.h"
+#include "grtc/messaging/auth.h"
+#include "grtc/messaging/channels.h"
 #include "grtc/messaging/dedup.h"
 #include "grtc/messaging/raw_bus.h"
 #include "grtc/messaging/validate.h"
+#include "grtc_msgs/estop_t.hpp"
 
 namespace grtc::msg {
 
@@ -48,16 +63,17 @@ int64_t nowUtime();
 void logToStderr(const std::string& role);
 
 struct ChannelCounts {
-  long long accepted = 0, malformed = 0, invalid = 0, duplicate = 0, rejected = 0;
+  long long accepted = 0, malformed = 0, invalid = 0, duplicate = 0, rejected = 0, unauthenticated = 0;
   long long bytes = 0;  ///< of accepted messages
-  long long bad() const { return malformed + invalid + rejected; }
+  long long bad() const { return malformed + invalid + rejected + unauthenticated; }
 };
 
 enum class DecodeStatus { kOk, kMalformed, kInvalid };
 
 /// Decodes one datagram as a T without trusting it: size and fingerprint
 /// first, decode() guarded, then problemIn(). `why` says what failed.
-/// Used by Bus and by anything reading logs.
+/// An authentication tag after the encoding (auth.h) is allowed, not
+/// checked. Used by Bus and by anything reading logs.
 template <class T>
 DecodeStatus decodeChecked(const void* data, size_t size, T& msg, std::string& why) {
   if (size < 8) return why = "shorter than a type fingerprint", DecodeStatus::kMalformed;
@@ -72,10 +88,20 @@ DecodeStatus decodeChecked(const void* data, size_t size, T& msg, std::string& w
   } catch (const std::exception& e) {
     return why = std::string("decode threw: ") + e.what(), DecodeStatus::kMalformed;
   }
+  if (used >= 0 && static_cast<size_t>(used) == untaggedSize(data, size)) used = static_cast<int>(size);
   if (used != static_cast<int>(size))
     return why = used < 0 ? "truncated or bad length field" : "trailing bytes", DecodeStatus::kMalformed;
   why = problemIn(msg);
   return why.empty() ? DecodeStatus::kOk : DecodeStatus::kInvalid;
+}
+
+/// True for what is obeyed without authentication: an e-stop ENGAGE.
+template <class T>
+bool obeyedUnsigned(std::string_view, const T&) {
+  return false;
+}
+inline bool obeyedUnsigned(std::string_view channel, const grtc_msgs::estop_t& m) {
+  return channel == channel::kEstop && m.command == grtc_msgs::estop_t::COMMAND_ENGAGE;
 }
 
 /// Encodes `msg` (empty on failure).
@@ -89,16 +115,18 @@ std::vector<uint8_t> encode(const T& msg) {
 class Bus {
  public:
   /// `raw` may be shared by several Buses (nodes of one process, tests).
-  Bus(std::shared_ptr<RawBus> raw, std::string sender_id, const Clock& clock = systemClock());
+  /// `auth`: the lab key (none: nothing signed or checked) and the window.
+  Bus(std::shared_ptr<RawBus> raw, std::string sender_id, const Clock& clock = systemClock(), BusAuth auth = {});
   Bus(const Bus&) = delete;
   Bus& operator=(const Bus&) = delete;
 
   const std::string& senderId() const { return sender_id_; }
   RawBus& raw() { return *raw_; }
   const Clock& clock() const { return clock_; }
+  bool authenticated() const { return static_cast<bool>(auth_.key); }
 
-  /// Fills msg.header (sender, next seq, now) and publishes. False if the
-  /// transport refused.
+  /// Fills msg.header (sender, next seq, now), signs with the lab key if the
+  /// bus has one, and publishes. False if the transport refused.
   template <class T>
   bool publish(const std::string& channel, T& msg) {
     std::lock_guard<std::mutex> lock(publish_mutex_);
@@ -110,10 +138,14 @@ class Bus {
       spdlog::error("{}: could not encode a message for {}", sender_id_, channel);
       return false;
     }
+    if (auth_.key) {
+      const std::vector<uint8_t> signed_buf = signDatagram(*auth_.key, channel, buf.data(), buf.size());
+      return publishRaw(channel, signed_buf.data(), signed_buf.size());
+    }
     return publishRaw(channel, buf.data(), buf.size());
   }
 
-  /// Raw bytes, no header (the fault injector uses it; so do tests).
+  /// Raw bytes, no header, not signed (the fault injector uses it; so do tests).
   bool publishRaw(const std::string& channel, const void* data, size_t size);
 
   /// Every valid, new T on `channel` goes to `handler` until the returned
@@ -153,18 +185,30 @@ class Bus {
   std::string countsSummary() const;
 
  private:
-  enum class Drop { kMalformed, kInvalid, kDuplicate, kRejected };
+  enum class Drop { kMalformed, kInvalid, kDuplicate, kRejected, kUnauthenticated };
   void drop(std::string_view channel, Drop kind, const std::string& why);
   void accepted(std::string_view channel, size_t bytes);
 
   /// True and `msg` filled when the datagram is a well-formed, valid, new T.
   template <class T>
   bool decodeInto(const RawMessage& m, T& msg, Deduplicator& dedup) {
-    std::string why;
+    std::string why, unauthenticated;
+    if (auth_.key) {
+      unauthenticated = authProblem(*auth_.key, m.channel, m.data, m.size);
+      // Only an e-stop may be looked at unsigned (obeyedUnsigned decides on the decoded message).
+      if (!unauthenticated.empty() && !std::is_same_v<T, grtc_msgs::estop_t>)
+        return drop(m.channel, Drop::kUnauthenticated, unauthenticated), false;
+    }
     switch (decodeChecked(m.data, m.size, msg, why)) {
       case DecodeStatus::kMalformed: return drop(m.channel, Drop::kMalformed, why), false;
       case DecodeStatus::kInvalid: return drop(m.channel, Drop::kInvalid, why), false;
       case DecodeStatus::kOk: break;
+    }
+    if (auth_.key && unauthenticated.empty()) unauthenticated = outsideWindow(msg.header.utime);
+    if (!unauthenticated.empty()) {
+      if (!obeyedUnsigned(m.channel, msg)) return drop(m.channel, Drop::kUnauthenticated, unauthenticated), false;
+      accepted(m.channel, m.size);  // an ENGAGE: obeyed, and kept out of de-duplication
+      return true;
     }
     bool fresh;
     {
@@ -176,9 +220,18 @@ class Bus {
     return true;
   }
 
+  /// Empty if `utime` is within the window of now, else why not.
+  std::string outsideWindow(int64_t utime) const;
+  /// On the first publish or receive: the authentication line (BusAuth::announce).
+  void firstUse() {
+    if (auth_.announce && !announced_.exchange(true)) announceAuth(auth_);
+  }
+
   std::shared_ptr<RawBus> raw_;
   std::string sender_id_;
   const Clock& clock_;
+  BusAuth auth_;
+  std::atomic<bool> announced_{false};
   std::mutex publish_mutex_;
   int64_t seq_ = 0;
   int dispatch_errors_ = 0;
