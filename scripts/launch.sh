@@ -5,13 +5,16 @@
 # log goes to the run directory. Ctrl-C stops all of them.
 #
 #   scripts/launch.sh --scene FILE [--workers N] [--source SPEC] [--lcm-url URL]
-#                     [--run-dir DIR] [--no-coordinator] [--console]
+#                     [--run-dir DIR] [--key FILE] [--no-coordinator] [--console]
 #                     [--bridge "BRIDGE-FLAGS"] [-- COORDINATOR-FLAGS...]
 #
 #   --workers N       planning workers on this machine (default: one per core)
 #   --source SPEC     heuristic (default), heuristic-paper, scripted:FILE, console
 #   --lcm-url URL     default $LCM_DEFAULT_URL or udpm://239.255.76.91:7691?ttl=0
 #   --run-dir DIR     process logs and the session log (default runs/<UTC time>)
+#   --key FILE        the lab key every process signs and checks with (default $GRTC_KEY_FILE,
+#                     else a fresh one, DIR/lab.key: copy it to processes on other machines;
+#                     docs/distributed.md, "The lab key")
 #   --no-coordinator  only sim and workers (a coordinator or console elsewhere)
 #   --console         the operator guides: --source console, grtc-console full screen
 #                     here (the coordinator's log goes to the run directory)
@@ -30,6 +33,7 @@ WORKERS=$(nproc)
 SOURCE=heuristic
 URL=${LCM_DEFAULT_URL:-"udpm://239.255.76.91:7691?ttl=0"}
 RUN_DIR=""
+KEY=${GRTC_KEY_FILE:-}
 COORDINATOR=1
 CONSOLE=0
 BRIDGE=0
@@ -42,6 +46,7 @@ while (($#)); do
     --source) SOURCE=$2; shift 2 ;;
     --lcm-url) URL=$2; shift 2 ;;
     --run-dir) RUN_DIR=$2; shift 2 ;;
+    --key) KEY=$2; shift 2 ;;
     --no-coordinator) COORDINATOR=0; shift ;;
     --console) CONSOLE=1; SOURCE=console; shift ;;
     --bridge) BRIDGE=1; BRIDGE_FLAGS=$2; shift 2 ;;
@@ -52,12 +57,20 @@ done
 [[ -n $SCENE ]] || { echo "launch.sh: --scene FILE is required" >&2; exit 2; }
 [[ -r $SCENE ]] || { echo "launch.sh: scene $SCENE: cannot read" >&2; exit 2; }
 [[ $WORKERS =~ ^[0-9]+$ && $WORKERS -ge 1 ]] || { echo "launch.sh: --workers must be a positive integer, got '$WORKERS'" >&2; exit 2; }
-for tool in simulator/grtc-sim planner/grtc-worker planner/grtc-coordinator operator_console/grtc-console robot_bridge/grtc-bridge; do
+for tool in simulator/grtc-sim planner/grtc-worker planner/grtc-coordinator operator_console/grtc-console \
+  robot_bridge/grtc-bridge messaging/grtc-keygen; do
   [[ -x $BIN/$tool ]] || { echo "launch.sh: $BIN/$tool is missing: run scripts/setup.sh first" >&2; exit 2; }
 done
 RUN_DIR=${RUN_DIR:-runs/$(date -u +%Y%m%d-%H%M%S)}
 mkdir -p "$RUN_DIR"
 export LCM_DEFAULT_URL=$URL
+if [[ -z $KEY ]]; then
+  KEY=$RUN_DIR/lab.key
+  "$BIN"/messaging/grtc-keygen "$KEY" >/dev/null || exit 2
+  echo "launch.sh: a fresh lab key for this run: $KEY (processes elsewhere: --key a copy of it)" >&2
+fi
+[[ -r $KEY ]] || { echo "launch.sh: lab key $KEY: cannot read" >&2; exit 2; }
+export GRTC_KEY_FILE=$KEY  # every process below signs and checks with it
 [[ $URL == udpm://* ]] && scripts/multicast_route.sh
 
 PIDS=()

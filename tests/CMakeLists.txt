@@ -229,7 +229,7 @@ grtc_cli_test(bus_fuzz_mutate_channels --stderr "^grtc-bus-fuzz: --channels: not
 # The whole system as separate processes on a udpm bus of its own port per
 # test (the script adds a loopback multicast route where there is none).
 set(system_port 7761)
-foreach(mode session kill-worker fuzz restart bridge)
+foreach(mode session kill-worker fuzz restart bridge auth)
   add_test(NAME system_${mode}
     COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/system/lcm_system_test.sh ${mode} ${CMAKE_BINARY_DIR} ${GRTC_SOURCE_DIR} ${system_port})
   set_tests_properties(system_${mode} PROPERTIES TIMEOUT 300 RESOURCE_LOCK system_cores LABELS system)

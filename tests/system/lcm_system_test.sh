@@ -19,6 +19,11 @@
 #                2 cm deviation limit) on scene_02 with scripted guidance: the bridge stops an
 #                execution for deviation, the coordinator plans again from the observed state,
 #                and the session ends in success or in a failure classified as Table II does
+#   auth         the session of 'session' with a lab key (grtc-keygen; every process --key) while
+#                grtc-bus-fuzz --mutate with another key republishes a bit-flipped copy of every
+#                datagram (forged codes on well-formed messages) and an unsigned grtc-bus-fuzz
+#                floods every channel: the session succeeds, every node drops the forgeries as
+#                unauthenticated, the coordinator registers no phantom worker
 set -uo pipefail
 MODE=$1 BUILD=$2 SRC=$3 PORT=$4
 export LCM_DEFAULT_URL="udpm://239.255.76.91:$PORT?ttl=0"
@@ -223,6 +228,59 @@ case $MODE in
     esac
     echo "bridge: outcome $outcome ($reason)"
     alive "$BRIDGE" || fail "grtc-bridge died"
+    ;;
+  auth)
+    "$BUILD"/messaging/grtc-keygen "$WORK/lab.key" >/dev/null || fail "grtc-keygen failed"
+    "$BUILD"/messaging/grtc-keygen "$WORK/wrong.key" >/dev/null || fail "grtc-keygen failed"
+    [[ $(stat -c %a "$WORK/lab.key") == 600 ]] || fail "grtc-keygen wrote mode $(stat -c %a "$WORK/lab.key")"
+    export GRTC_KEY_FILE="$WORK/lab.key"  # sim, workers and coordinator take it from here
+    start_system "$SRC/scenes/bench/scene_02.xml" 2
+    # Forgeries: bit-flipped copies of everything signed with another key, and the hostile
+    # datagrams of every kind unsigned (1000 at 100/s: they outlast the session).
+    "$BUILD"/messaging/grtc-bus-fuzz --mutate --key "$WORK/wrong.key" --count 1000000000 --seed 3 \
+      >"$WORK/mutate.out" 2>"$WORK/mutate.log" &
+    MUTATE=$!
+    PIDS+=("$MUTATE")
+    sleep 1  # the copies of the scene, states and heartbeats first
+    env -u GRTC_KEY_FILE "$BUILD"/messaging/grtc-bus-fuzz --count 1000 --seed 7 --rate 100 \
+      >"$WORK/fuzz.out" 2>"$WORK/fuzz.log" &
+    FUZZ=$!
+    PIDS+=("$FUZZ")
+    "$BUILD"/planner/grtc-coordinator --source "scripted:$SRC/scenes/guidance/scene_02.jsonl" --min-workers 2 \
+      --time-limit 60 --push-time-limit 10 --log-dir "$WORK" --session-id test-auth --json \
+      >"$WORK/result.json" 2>"$WORK/coordinator.log"
+    status=$?
+    [[ $status -eq 0 ]] || fail "coordinator exit $status"
+    grep -q '"success":true' "$WORK/result.json" || fail "session did not succeed: $(cat "$WORK/result.json")"
+    alive "$FUZZ" || fail "the unsigned flood ended before the session did"
+    alive "$MUTATE" || fail "grtc-bus-fuzz --mutate died"
+    kill -TERM "$MUTATE"
+    wait "$MUTATE" || fail "grtc-bus-fuzz --mutate failed: $(cat "$WORK/mutate.log")"
+    copies=$(grep -o "sent [0-9]* bit-flipped" "$WORK/mutate.out" | awk '{print $2}')
+    [[ ${copies:-0} -gt 100 ]] || fail "grtc-bus-fuzz --mutate sent ${copies:-no} copies: $(cat "$WORK/mutate.out")"
+    wait "$FUZZ" || fail "grtc-bus-fuzz failed"
+    alive "$SIM" || fail "grtc-sim died"
+    for pid in "${WORKER_PIDS[@]}"; do alive "$pid" || fail "a worker died"; done
+    cleanup
+    PIDS=()
+    for f in coordinator sim worker-1 worker-2; do
+      grep -q "no lab key" "$WORK/$f.log" && fail "$f ran without the key"
+      grep -q "lab key $WORK/lab.key: messages signed and checked" "$WORK/$f.log" || fail "$f did not use the key"
+      grep -q "dropped unauthenticated message" "$WORK/$f.log" || fail "$f dropped nothing as unauthenticated"
+      grep -q "dropped \(malformed\|invalid\) message" "$WORK/$f.log" &&
+        fail "$f decoded a datagram that was not signed with the key"
+    done
+    # Logged: the first five of each channel, then every 100th.
+    grep -q "dropped unauthenticated message .*: wrong authentication code" "$WORK"/{coordinator,sim,worker-*}.log ||
+      fail "no forged copy was logged as unauthenticated"
+    grep -q "dropped unauthenticated message .*: no authentication code" "$WORK"/{coordinator,sim,worker-*}.log ||
+      fail "no unsigned datagram was logged as unauthenticated"
+    grep -q "GRTC_WORKER_HEARTBEAT: [^;]*unauthenticated" "$WORK/coordinator.log" ||
+      fail "the coordinator's counts show no unauthenticated heartbeat"
+    # No phantom worker: the only workers up are the two real ones.
+    ups=$(grep -o "worker [^ ]* (host [^,]*, pid [0-9]*) is up" "$WORK/coordinator.log" | sort -u)
+    [[ $(wc -l <<<"$ups") -eq 2 ]] || fail "workers up: $ups"
+    for pid in "${WORKER_PIDS[@]}"; do grep -q "pid $pid) is up" <<<"$ups" || fail "worker $pid not up: $ups"; done
     ;;
   *) echo "unknown mode $MODE" >&2; exit 2 ;;
 esac
