@@ -50,6 +50,14 @@ for ((t = 0; t < 200; t++)); do
   sleep 0.1
 done
 [[ -n $ok ]] || fail "the console never showed the session waiting for guidance"
+# The scene may come after the status: a console started after the server's
+# first scene waits for its re-publication (every 2 s).
+ok=""
+for ((t = 0; t < 100; t++)); do
+  if screen | head -n 17 | grep -q "G0"; then ok=1; break; fi
+  sleep 0.1
+done
+[[ -n $ok ]] || fail "the map never showed the goal (no scene or world state)"
 map=$(screen | head -n 17)  # above the 7 status lines
 for n in $(grep -o '<body name="obj_[0-9]*"' "$SRC/scenes/bench/scene_02.xml" | grep -o '[0-9]*'); do
   grep -q "$n" <<<"$map" || fail "object $n is not on the map"
