@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "grtc/bridge/bridge.h"
+#include "test_plans.h"
 #include "grtc/bridge/robot_sim_driver.h"
 #include "grtc/common/clock.h"
 #include "grtc/messaging/bus.h"
@@ -34,14 +35,7 @@ using grtc_msgs::world_state_t;
 
 const std::string kEasy = std::string(GRTC_SOURCE_DIR) + "/scenes/easy.xml";
 
-planner::Plan forward(double speed_mps, double duration_s, int controls) {
-  planner::Plan p;
-  for (int i = 0; i < controls; ++i) {
-    p.controls.push_back({speed_mps, 0.0, 0.0});
-    p.durations_s.push_back(duration_s / controls);
-  }
-  return p;
-}
+using test::forward;
 
 class BridgeClockTest : public ::testing::Test {
  protected:

@@ -10,6 +10,7 @@
 #include <sstream>
 
 #include "grtc/bridge/bridge.h"
+#include "test_plans.h"
 #include "grtc/bridge/real_world.h"
 #include "grtc/bridge/safety.h"
 #include "grtc/common/errors.h"
@@ -42,15 +43,7 @@ std::string readFile(const std::string& path) {
   return s.str();
 }
 
-// easy.xml: the goal straight ahead, nothing in the way for 0.2 m.
-planner::Plan forward(double speed_mps, double duration_s, int controls = 1) {
-  planner::Plan p;
-  for (int i = 0; i < controls; ++i) {
-    p.controls.push_back({speed_mps, 0.0, 0.0});
-    p.durations_s.push_back(duration_s / controls);
-  }
-  return p;
-}
+using test::forward;
 
 double seconds(Clock::duration d) { return std::chrono::duration<double>(d).count(); }
 

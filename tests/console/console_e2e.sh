@@ -43,21 +43,22 @@ PIDS+=("$COORD")
 tmux -L "$TMUX_SOCK" new-session -d -s console -x 80 -y 24 \
   "LCM_DEFAULT_URL='$LCM_DEFAULT_URL' '$BUILD/operator_console/grtc-console' --session-id test-console --log-file '$WORK/console.log'; sleep 30"
 
+# waitfor SECONDS WHAT CMD...: CMD succeeds within SECONDS (polled every 0.1 s), else fail WHAT.
+waitfor() {
+  local seconds=$1 what=$2
+  shift 2
+  for ((t = 0; t < seconds * 10; t++)); do "$@" && return 0; sleep 0.1; done
+  fail "$what"
+}
+shows() { screen | grep -q -- "$1"; }
+map_shows() { screen | head -n 17 | grep -q -- "$1"; }  # above the 7 status lines
+await() { waitfor 5 "$2" shows "$1"; }  # await PATTERN WHAT: the screen shows PATTERN within 5 s
+
 # The map: every object's id (obj_N -> N, the goal G0) on screen.
-ok=""
-for ((t = 0; t < 200; t++)); do
-  if screen | grep -q "session test-console  guidance"; then ok=1; break; fi
-  sleep 0.1
-done
-[[ -n $ok ]] || fail "the console never showed the session waiting for guidance"
+waitfor 20 "the console never showed the session waiting for guidance" shows "session test-console  guidance"
 # The scene may come after the status: a console started after the server's
 # first scene waits for its re-publication (every 2 s).
-ok=""
-for ((t = 0; t < 100; t++)); do
-  if screen | head -n 17 | grep -q "G0"; then ok=1; break; fi
-  sleep 0.1
-done
-[[ -n $ok ]] || fail "the map never showed the goal (no scene or world state)"
+waitfor 10 "the map never showed the goal (no scene or world state)" map_shows "G0"
 map=$(screen | head -n 17)  # above the 7 status lines
 for n in $(grep -o '<body name="obj_[0-9]*"' "$SRC/scenes/bench/scene_02.xml" | grep -o '[0-9]*'); do
   grep -q "$n" <<<"$map" || fail "object $n is not on the map"
@@ -69,10 +70,6 @@ screen | grep -q "^robot: no bridge" || fail "the robot line does not say 'robot
 keys() { tmux -L "$TMUX_SOCK" send-keys -t console "$@"; }
 # The cursor's world coordinates on the input line ("cursor (x, y)").
 cursor() { screen | sed -n 's/^cursor (\([-0-9.]*\), \([-0-9.]*\)).*/\1 \2/p'; }
-await() {  # await PATTERN WHAT: the screen shows PATTERN within 5 s
-  for ((t = 0; t < 50; t++)); do screen | grep -q -- "$1" && return 0; sleep 0.1; done
-  fail "$2"
-}
 read -r x0 y0 <<<"$(cursor)"
 [[ -n $x0 ]] || fail "no cursor coordinates on the input line"
 # Real key sequences through the terminal: an arrow is a 1 cm step, Shift+arrow 5 cm.
@@ -95,20 +92,11 @@ keys Escape
 await "^cursor (" "Esc did not leave the target mode"
 # The first action of scenes/guidance/scene_02.jsonl, typed.
 keys ':push obj_2 1.487 -0.148' Enter
-ok=""
-for ((t = 0; t < 50; t++)); do
-  if screen | grep -q "sent action 1: push obj_2"; then ok=1; break; fi
-  sleep 0.1
-done
-[[ -n $ok ]] || fail "the push was not sent"
-# Wait for the next guidance (action 1), then reach.
-ok=""
-for ((t = 0; t < 600; t++)); do
-  if screen | grep -q "guidance  (console)  action 1"; then ok=1; break; fi
-  if ! kill -0 "$COORD" 2>/dev/null; then break; fi
-  sleep 0.1
-done
-[[ -n $ok ]] || fail "the session did not ask for the second action"
+await "sent action 1: push obj_2" "the push was not sent"
+# Wait for the next guidance (action 1), then reach; a coordinator that ended stops the wait.
+asks_again_or_ended() { shows "guidance  (console)  action 1" || ! kill -0 "$COORD" 2>/dev/null; }
+waitfor 60 "the session did not ask for the second action" asks_again_or_ended
+shows "guidance  (console)  action 1" || fail "the session did not ask for the second action"
 # What the push changed: where obj_2 ended against its target (once the
 # state after its execution has arrived).
 await "^changed: obj_2: ended [0-9.]* m from its target" "no report of what the push changed: $(screen | tail -n 4)"
