@@ -21,13 +21,13 @@
 
 namespace grtc::bench {
 namespace fs = std::filesystem;
-namespace {
-
 std::string hostName() {
   char buf[256] = {};
   if (::gethostname(buf, sizeof buf - 1) != 0) return "unknown";
   return buf;
 }
+
+namespace {
 
 long long utimeNow() {
   return std::chrono::duration_cast<std::chrono::microseconds>(

@@ -112,4 +112,7 @@ std::vector<std::string> processCommandLine();
 /// for loading, verification and a machine under load.
 double childDeadline(const RunSpec& spec);
 
+/// This machine's host name ("unknown" when it cannot be read), as records and OMPL logs give it.
+std::string hostName();
+
 }  // namespace grtc::bench

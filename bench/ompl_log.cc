@@ -1,7 +1,6 @@
 #include "ompl_log.h"
 
 #include <fmt/format.h>
-#include <unistd.h>
 
 #include <algorithm>
 #include <ctime>
@@ -10,6 +9,7 @@
 #include <map>
 
 #include "approaches.h"
+#include "harness_run.h"
 #include "grtc/common/errors.h"
 #include "results_file.h"
 
@@ -52,11 +52,6 @@ double number(const nlohmann::json& record, const char* field, double fallback) 
 std::string token(std::string s) {
   std::replace_if(s.begin(), s.end(), [](unsigned char c) { return std::isspace(c) != 0; }, '_');
   return s.empty() ? "unnamed" : s;
-}
-
-std::string hostName() {
-  char buf[256] = {};
-  return gethostname(buf, sizeof buf - 1) == 0 && buf[0] ? buf : "host";
 }
 
 std::string utcNow() {

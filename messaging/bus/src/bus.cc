@@ -67,9 +67,7 @@ void Bus::drop(std::string_view channel, Drop kind, const std::string& why) {
   long long n = 0;
   {
     std::lock_guard<std::mutex> lock(counts_mutex_);
-    auto it = counts_.find(channel);
-    if (it == counts_.end()) it = counts_.emplace(std::string(channel), ChannelCounts{}).first;
-    ChannelCounts& c = it->second;
+    ChannelCounts& c = countsOfLocked(channel);
     switch (kind) {
       case Drop::kMalformed: n = ++c.malformed; break;
       case Drop::kInvalid: n = ++c.invalid; break;
@@ -90,10 +88,15 @@ void Bus::drop(std::string_view channel, Drop kind, const std::string& why) {
 
 void Bus::accepted(std::string_view channel, size_t bytes) {
   std::lock_guard<std::mutex> lock(counts_mutex_);
+  ChannelCounts& c = countsOfLocked(channel);
+  ++c.accepted;
+  c.bytes += static_cast<long long>(bytes);
+}
+
+ChannelCounts& Bus::countsOfLocked(std::string_view channel) {
   auto it = counts_.find(channel);
   if (it == counts_.end()) it = counts_.emplace(std::string(channel), ChannelCounts{}).first;
-  ++it->second.accepted;
-  it->second.bytes += static_cast<long long>(bytes);
+  return it->second;
 }
 
 std::map<std::string, ChannelCounts> Bus::counts() const {

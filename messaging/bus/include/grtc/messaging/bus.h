@@ -188,6 +188,8 @@ class Bus {
   enum class Drop { kMalformed, kInvalid, kDuplicate, kRejected, kUnauthenticated };
   void drop(std::string_view channel, Drop kind, const std::string& why);
   void accepted(std::string_view channel, size_t bytes);
+  /// The counts of `channel`, made on first use; counts_mutex_ held.
+  ChannelCounts& countsOfLocked(std::string_view channel);
 
   /// True and `msg` filled when the datagram is a well-formed, valid, new T.
   template <class T>
