@@ -59,7 +59,8 @@ target_link_libraries(grtc-worker PRIVATE grtc_worker CLI11::CLI11)
 grtc_warnings(grtc-worker)
 
 # grtc-replay: session logs read back, timeline, statistics, deterministic replanning (planner/replay).
-add_library(grtc_replay replay/src/session_replay.cc replay/src/replay_format.cc replay/src/session_table.cc)
+add_library(grtc_replay replay/src/session_replay.cc replay/src/replay_format.cc replay/src/session_table.cc
+  replay/src/session_video.cc)
 target_include_directories(grtc_replay PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/replay/include)
 target_link_libraries(grtc_replay PUBLIC grtc_wire nlohmann_json::nlohmann_json)
 grtc_warnings(grtc_replay)

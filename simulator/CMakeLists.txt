@@ -11,11 +11,16 @@ target_include_directories(grtc_sim PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(grtc_sim PUBLIC grtc_common grtc::mujoco Eigen3::Eigen fmt::fmt spdlog::spdlog PRIVATE nlohmann_json::nlohmann_json)
 grtc_warnings(grtc_sim)
 
-# Scene tools: the random scene generator and top-down pictures (cairo).
+# Scene tools: the random scene generator, top-down pictures (cairo) and
+# videos of them (the ffmpeg command, run as a child process).
 target_sources(grtc_sim PRIVATE
   src/scene_generator.cc
   src/scene_render.cc
-  src/plan_overlay.cc)
+  src/plan_overlay.cc
+  src/frame_render.cc
+  src/ffmpeg_pipe.cc
+  src/video.cc
+  src/video_timeline.cc)
 target_link_libraries(grtc_sim PRIVATE PkgConfig::CAIRO nlohmann_json::nlohmann_json)
 
 add_executable(grtc-scene apps/grtc_scene_main.cc)

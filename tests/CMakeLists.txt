@@ -36,6 +36,8 @@ grtc_test(sim_tests
   simulator/physics_test.cc
   simulator/yaw_invariance_test.cc)
 grtc_test(validity_tests simulator/validity_test.cc)
+# Videos through the real ffmpeg, read back with ffprobe and ffmpeg.
+grtc_test(video_tests simulator/video_test.cc)
 
 grtc_test(planner_tests
   planner/rtc_planner_test.cc

@@ -4,8 +4,10 @@
 #include <fmt/format.h>
 #include <unistd.h>
 
+#include <chrono>
 #include <cstdio>
 #include <fstream>
+#include <map>
 #include <nlohmann/json.hpp>
 
 #include "grtc/common/errors.h"
@@ -15,6 +17,7 @@
 #include "grtc/planner/guided_session.h"
 #include "grtc/planner/scripted_source.h"
 #include "grtc/planner/session_report.h"
+#include "grtc/sim/video.h"
 
 namespace {
 
@@ -34,6 +37,51 @@ struct Options {
   bool json = false;
   std::string plan_out;
   std::string actions_out;
+  std::string video;
+  double speed = 1.0, fps = 10.0;
+};
+
+// For --video: the session's phases and executions on its clock, executed
+// as the in-process session does (the world becomes the prediction).
+class VideoRecorder : public planner::PlanExecutor {
+ public:
+  explicit VideoRecorder(double target_radius_m) : radius_(target_radius_m) {}
+  planner::ExecutionOutcome execute(const sim::Snapshot& start, const Plan& plan, const sim::Snapshot& predicted,
+                                    const std::string& label) override {
+    const double t = now();
+    timeline.executions.push_back({t, t, start, plan, "executing " + label, predicted});
+    return {true, "", predicted};
+  }
+  void onProgress(const planner::SessionProgress& p) {
+    const std::string phase = p.phase == "guidance" ? "waiting for guidance"
+                              : p.phase == "executing" ? "executing"
+                                                       : "planning the " + p.phase;
+    if (!timeline.marks.empty() && timeline.marks.back().phase == phase && timeline.marks.back().action == p.action_index)
+      return;
+    sim::TimelineMark m{now(), phase, fmt::format("action {}: {}", p.action_index, p.action), p.action_index, {}};
+    if (p.phase == "executing" && !timeline.marks.empty()) m.detail = timeline.marks.back().detail;
+    if (auto it = targets_.find(p.action_index); it != targets_.end()) m.target = it->second;
+    timeline.marks.push_back(m);
+  }
+  /// Push targets, known once the session is over (SessionResult::actions).
+  void finish(const planner::SessionResult& r, const sim::Snapshot& start) {
+    for (size_t i = 0; i < r.actions.size(); ++i)
+      if (!r.actions[i].outcome.action.isReach())
+        targets_[static_cast<int>(i)] = {r.actions[i].outcome.action.x, r.actions[i].outcome.action.y, radius_};
+    for (sim::TimelineMark& m : timeline.marks)
+      if (auto it = targets_.find(m.action); it != targets_.end() && m.phase != "planning the reach") m.target = it->second;
+    timeline.first = start;
+    timeline.end_s = now();
+    timeline.last = r.final_state;
+    timeline.end_label = r.success ? "goal in the gripper" : "not reached: " + r.failure_reason;
+  }
+  sim::Timeline timeline;
+
+ private:
+  double now() const { return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0_).count(); }
+  std::chrono::steady_clock::time_point t0_ = std::chrono::steady_clock::now();
+  double radius_;
+  std::map<int, sim::TargetDisc> targets_;
 };
 
 nlohmann::json toJson(const planner::SessionResult& r, const Options& opt) {
@@ -59,8 +107,10 @@ int run(const Options& opt) {
   config.reach_probe_s = opt.reach_probe_s;
   config.short_blocked_probes = opt.short_blocked_probes;
   config.blocked_probe_sampling_s = opt.blocked_probe_sampling_s;
+  if (!opt.video.empty()) sim::checkVideoOutput(opt.video);  // before the session
   auto scene = sim::Scene::loadFile(opt.scene);
   auto source = planner::makeActionSource(opt.source, opt.seed);
+  VideoRecorder recorder(config.target_diameter_m / 2);
 
   const bool tty = isatty(fileno(stderr));
   std::string last_phase;
@@ -73,6 +123,7 @@ int run(const Options& opt) {
     if (tty) fmt::print(stderr, "\r{}\x1b[K", line);
     else if (!opt.json && p.phase != last_phase) fmt::print(stderr, "{}\n", line);
     last_phase = p.phase;
+    if (!opt.video.empty()) recorder.onProgress(p);
   };
   sim::World world(scene);
   const sim::Snapshot start = world.snapshot();
@@ -82,6 +133,7 @@ int run(const Options& opt) {
   planner::ThreadedBackgroundReach background(background_solver);
   planner::SessionBackends backends;
   if (opt.background_reach) backends.background_reach = &background;
+  if (!opt.video.empty()) backends.executor = &recorder;
   const planner::SessionResult r = planner::runGuidedSession(scene, start, *source, config, progress, backends);
   if (tty) fmt::print(stderr, "\n");
 
@@ -105,6 +157,19 @@ int run(const Options& opt) {
     fmt::print("{}{}\n", planner::sessionText(r),
                opt.plan_out.empty() || r.executed.controls.empty() ? "" : ", executed plan written to " + opt.plan_out);
   }
+  // Last: a video that cannot be made loses neither the files nor the result line.
+  std::fflush(stdout);
+  if (!opt.video.empty()) {
+    recorder.finish(r, start);
+    recorder.timeline.start_label = fmt::format("start: scene {}, source {}", scene->label(), opt.source);
+    sim::VideoOptions vo;
+    vo.fps = opt.fps;
+    vo.speed = opt.speed;
+    vo.progress = sim::videoProgressLine(opt.video, tty);
+    const sim::VideoStats s = sim::writeVideo(scene, sim::layoutTimeline(recorder.timeline, 2.0, 1.5), opt.video, vo);
+    if (!opt.json)
+      fmt::print("video {}: {} frames, {:.1f} s, made in {:.1f} s\n", opt.video, s.frames, s.duration_s, s.wall_s);
+  }
   return r.success ? kExitOk : kExitNoSolution;
 }
 
@@ -114,7 +179,8 @@ int main(int argc, char** argv) {
   CLI::App app{
       "grtc-guide: a Guided-RTC session: high-level actions (from a file or the straight-line heuristic)\n"
       "become approach, push and reach planning problems.\n"
-      "Exit codes: 0 goal reached with a verified plan, 1 not reached, 2 bad input, 3 internal error."};
+      "Exit codes: 0 goal reached with a verified plan, 1 not reached, 2 bad input (with --video also an unknown\n"
+      "video extension, no ffmpeg on PATH, an output that cannot be written, ffmpeg failing), 3 internal error."};
   Options opt;
   app.add_option("--scene", opt.scene, "scene MJCF file (docs/scenes.md)")->required();
   app.add_option("--source", opt.source, "scripted:FILE, heuristic or heuristic-paper")->capture_default_str();
@@ -139,5 +205,9 @@ int main(int argc, char** argv) {
   app.add_option("--plan-out", opt.plan_out, "write the executed plan here (docs/plan_format.md)");
   app.add_option("--actions-out", opt.actions_out,
                  "write the successful actions and the reach as an action file (replayable guidance)");
+  app.add_option("--video", opt.video,
+                 "write the session as a video: OUT.mp4 or OUT.gif (ffmpeg): executions re-simulated, pauses shortened");
+  app.add_option("--speed", opt.speed, "with --video: motion this many times faster than planned")->capture_default_str();
+  app.add_option("--fps", opt.fps, "with --video: frames per second, 1 to 60")->capture_default_str();
   return runTool("grtc-guide", app, argc, argv, [&] { return run(opt); });
 }

@@ -9,6 +9,7 @@
 #include "grtc/common/errors.h"
 #include "grtc/common/tool_main.h"
 #include "grtc/planner/rtc_planner.h"
+#include "grtc/sim/video.h"
 
 namespace {
 
@@ -25,7 +26,30 @@ struct Options {
   double max_linear = 0.05;
   double max_angular = 0.05;
   double goal_bias = 0.1;
+  std::string video;
+  double speed = 1.0, fps = 10.0;
 };
+
+// --video: the start, the planning time (at most 2 s of it), the verified
+// plan re-simulated at --speed, the end.
+void writePlanVideo(const Options& opt, const std::shared_ptr<const sim::Scene>& scene, const sim::Snapshot& start,
+                    const planner::PlanResult& r) {
+  sim::Timeline tl;
+  tl.first = start;
+  tl.start_label = fmt::format("start: scene {}", scene->label());
+  const std::string detail = fmt::format("reach with {}, seed {}", opt.planner, opt.seed);
+  tl.marks.push_back({0.0, fmt::format("planning the reach"), detail, 0, std::nullopt});
+  tl.executions.push_back({r.planning_time_s, r.planning_time_s + r.plan.totalDuration(), start, r.plan,
+                           fmt::format("executing the reach ({} controls)", r.plan.controls.size()), r.resim.final_state});
+  tl.end_s = r.planning_time_s + r.plan.totalDuration();
+  tl.end_label = r.resim.goal_reached ? "goal in the gripper" : "goal not reached";
+  sim::VideoOptions vo;
+  vo.fps = opt.fps;
+  vo.speed = opt.speed;
+  vo.progress = sim::videoProgressLine(opt.video, isatty(fileno(stderr)));
+  const sim::VideoStats s = sim::writeVideo(scene, sim::layoutTimeline(tl, 2.0, 1.5), opt.video, vo);
+  if (!opt.json) fmt::print("video {}: {} frames, {:.1f} s, made in {:.1f} s\n", opt.video, s.frames, s.duration_s, s.wall_s);
+}
 
 // Parsed by hand so that "abc" and "-3" both get our one-line message.
 double parseTimeLimit(const std::string& text) {
@@ -52,6 +76,7 @@ int run(const Options& opt) {
   config.bounds = {opt.max_linear, opt.max_angular};
   config.goal_bias = opt.goal_bias;
   planner::validate(config);
+  if (!opt.video.empty()) sim::checkVideoOutput(opt.video);  // before planning
   auto scene = sim::Scene::loadFile(opt.scene);
 
   const bool tty = isatty(fileno(stderr));
@@ -64,7 +89,8 @@ int run(const Options& opt) {
     else if (!opt.json) fmt::print(stderr, "{}\n", line);
   };
   sim::World world(scene);
-  const planner::PlanResult r = planner::planRtc(scene, world.snapshot(), planner::reachGoal(), config);
+  const sim::Snapshot start = world.snapshot();
+  const planner::PlanResult r = planner::planRtc(scene, start, planner::reachGoal(), config);
   if (tty) fmt::print(stderr, "\n");
 
   if (!opt.plan_out.empty() && r.success) {
@@ -99,6 +125,12 @@ int run(const Options& opt) {
                opt.planner, r.planning_time_s, r.failure_reason, r.stats.propagations,
                r.stats.tree_vertices, r.stats.closest_goal_distance);
   }
+  // Last: a video that cannot be made loses neither the plan file nor the result line.
+  std::fflush(stdout);
+  if (!opt.video.empty()) {
+    if (r.success) writePlanVideo(opt, scene, start, r);
+    else fmt::print(stderr, "grtc-plan: no plan, no video written to {}\n", opt.video);
+  }
   return r.success ? kExitOk : kExitNoSolution;
 }
 
@@ -107,7 +139,8 @@ int run(const Options& opt) {
 int main(int argc, char** argv) {
   CLI::App app{
       "grtc-plan: plan a reach to the scene's goal object with OMPL's RRT or KPIECE over MuJoCo.\n"
-      "Exit codes: 0 verified plan found, 1 no plan within the time limit, 2 bad input, 3 internal error."};
+      "Exit codes: 0 verified plan found, 1 no plan within the time limit, 2 bad input (with --video also an\n"
+      "unknown video extension, no ffmpeg on PATH, an output that cannot be written, ffmpeg failing), 3 internal error."};
   Options opt;
   app.add_option("--scene", opt.scene, "scene MJCF file (docs/scenes.md)")->required();
   app.add_option("--planner", opt.planner, "rrt or kpiece")->capture_default_str();
@@ -119,5 +152,8 @@ int main(int argc, char** argv) {
   app.add_option("--max-linear", opt.max_linear, "twist bound |vx|, |vy| in m/s")->capture_default_str();
   app.add_option("--max-angular", opt.max_angular, "twist bound |wz| in rad/s")->capture_default_str();
   app.add_option("--goal-bias", opt.goal_bias, "planner goal bias in [0, 1]")->capture_default_str();
+  app.add_option("--video", opt.video, "write the verified plan as a video: OUT.mp4 or OUT.gif (ffmpeg)");
+  app.add_option("--speed", opt.speed, "with --video: motion this many times faster than planned")->capture_default_str();
+  app.add_option("--fps", opt.fps, "with --video: frames per second, 1 to 60")->capture_default_str();
   return runTool("grtc-plan", app, argc, argv, [&] { return run(opt); });
 }

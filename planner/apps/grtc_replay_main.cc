@@ -5,6 +5,8 @@
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <unistd.h>
+
 #include <cstdio>
 #include <filesystem>
 
@@ -12,6 +14,7 @@
 #include "grtc/common/tool_main.h"
 #include "grtc/replay/session_replay.h"
 #include "grtc/replay/session_table.h"
+#include "grtc/replay/session_video.h"
 
 namespace {
 
@@ -25,7 +28,31 @@ struct Options {
   bool table = false;
   std::string by = "source";
   double time_factor = 1.0;
+  std::string video;
+  double speed = 1.0, fps = 10.0, max_pause_s = 2.0;
+  std::string view = "full";
+  int width = 960;
 };
+
+// --video: the session drawn as it happened (replay/session_video.h), then
+// the usual summary line.
+int runVideo(const Options& opt, const replay::ReplayReport& report) {
+  const replay::SessionVideo v = replay::sessionVideo(opt.logs[0], {opt.max_pause_s, 1.5});
+  sim::VideoOptions vo;
+  vo.fps = opt.fps;
+  vo.speed = opt.speed;
+  vo.view = sim::videoView(opt.view == "shelf", opt.width);
+  vo.progress = sim::videoProgressLine(opt.video, isatty(fileno(stderr)));
+  const sim::VideoStats s = sim::writeVideo(v.scene, v.segments, opt.video, vo);
+  fmt::print("video {}: {} frames at {:g} fps, {:.1f} s ({}x{}); session {:.1f} s, {} executions ({:.1f} s of motion{}{}); "
+             "made in {:.1f} s\n",
+             opt.video, s.frames, opt.fps, s.duration_s, s.width, s.height, v.session_s, v.executions, v.motion_s,
+             opt.speed == 1.0 ? "" : fmt::format(", shown x{:g}", opt.speed),
+             v.skipped_executions ? fmt::format(", {} not shown: refused or no start state", v.skipped_executions) : "",
+             s.wall_s);
+  fmt::print("{}\n", replay::summaryLine(report));
+  return kExitOk;
+}
 
 // --table: one row per log, then the aggregate. A missing file is bad input;
 // a file that is there but cannot be read as a log, or holds no final status,
@@ -60,6 +87,10 @@ int run(const Options& opt) {
   if (opt.table) return runTable(opt);
   if (opt.logs.size() != 1)
     throw InputError(fmt::format("{} logs given: give one log, or --table for several", opt.logs.size()));
+  if (!opt.video.empty()) {
+    if (opt.replan || opt.json) throw InputError("--video: cannot be combined with --replan or --json");
+    sim::checkVideoOutput(opt.video);  // before the log is read
+  }
   replay::ReplayOptions options;
   options.replan = opt.replan;
   options.replan_time_factor = opt.time_factor;
@@ -69,6 +100,7 @@ int run(const Options& opt) {
       std::fflush(stdout);
     };
   const replay::ReplayReport report = replay::replayLog(opt.logs[0], options);
+  if (!opt.video.empty()) return runVideo(opt, report);
   if (opt.json) {
     fmt::print("{}\n", replay::summaryJson(report).dump());
   } else {
@@ -93,7 +125,12 @@ int main(int argc, char** argv) {
       "session time; logs without a final session status are listed and left out).\n"
       "Exit codes: 0 log read (with --replan: every replanned request reproduced; with --table: at least\n"
       "one finished session), 1 with --replan: a plan differs or nothing could be replanned; with --table:\n"
-      "no log has a final session status, 2 bad input (missing or unreadable log, bad flag), 3 internal error."};
+      "no log has a final session status, 2 bad input (missing or unreadable log, bad flag; with --video also\n"
+      "an unknown video extension, no ffmpeg command on PATH, an output that cannot be written, or ffmpeg\n"
+      "failing), 3 internal error.\n"
+      "--video OUT.mp4|OUT.gif draws the session top-down as it happened (docs/distributed.md, 'Session videos'):\n"
+      "executions re-simulated from the logged states at real speed (--speed K), pauses between them shortened\n"
+      "to --max-pause seconds and labelled; encoded by the ffmpeg command."};
   Options opt;
   app.add_option("log", opt.logs, "the LCM log file (several with --table)")->required();
   app.add_flag("--replan", opt.replan, "re-solve every request with a successful result and compare the plans");
@@ -106,6 +143,20 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   app.add_option("--time-factor", opt.time_factor,
                  "multiply each request's budget by this when replanning (a slower machine)")
+      ->capture_default_str();
+  app.add_option("--video", opt.video, "write the session as a video: OUT.mp4 (H.264) or OUT.gif");
+  app.add_option("--speed", opt.speed, "with --video: motion this many times faster than it ran")
+      ->capture_default_str();
+  app.add_option("--fps", opt.fps, "with --video: frames per second, 1 to 60")->capture_default_str();
+  app.add_option("--max-pause", opt.max_pause_s,
+                 "with --video: the longest a pause between executions (planning, guidance) is shown, seconds")
+      ->check(CLI::Range(0.0, 60.0))
+      ->capture_default_str();
+  app.add_option("--view", opt.view, "with --video: full (robot and shelf) or shelf (magnified)")
+      ->check(CLI::IsMember({"full", "shelf"}))
+      ->capture_default_str();
+  app.add_option("--width", opt.width, "with --video: picture width in pixels")
+      ->check(CLI::Range(320, 3840))
       ->capture_default_str();
   return runTool("grtc-replay", app, argc, argv, [&] { return run(opt); });
 }

@@ -13,6 +13,7 @@
 #include <numbers>
 
 #include "grtc/common/errors.h"
+#include "scene_draw.h"
 
 namespace grtc::sim {
 namespace {
@@ -36,6 +37,9 @@ constexpr Rgba kRobotFill{0.45, 0.48, 0.55, 0.55};
 constexpr Rgba kRobotVisualFill{0.30, 0.30, 0.35, 0.25};
 constexpr Rgba kPath{0.10, 0.30, 0.85};
 constexpr Rgba kMarker{0.85, 0.10, 0.10};
+constexpr Rgba kTarget{0.55, 0.20, 0.70};
+constexpr Rgba kTargetFill{0.55, 0.20, 0.70, 0.12};
+constexpr Rgba kTrail{0.10, 0.30, 0.85, 0.75};
 
 constexpr double kMarginLeft = 70, kMarginRight = 24, kMarginTop = 58, kMarginBottom = 62;
 
@@ -334,7 +338,42 @@ void drawPath(const Painter& p, const World& w, const std::vector<PathState>& pa
   }
 }
 
+// Under the objects: a pushed object is seen entering its disc.
+void drawTarget(const Painter& p, const TargetDisc& t) {
+  p.dashed(true);
+  p.circle(t.x, t.y, t.radius_m, &kTargetFill, &kTarget, 1.6);
+  p.dashed(false);
+  const double arm = 0.015;
+  p.line(t.x - arm, t.y - arm, t.x + arm, t.y + arm, kTarget, 1.5);
+  p.line(t.x - arm, t.y + arm, t.x + arm, t.y - arm, kTarget, 1.5);
+}
+
+void drawTrail(const Painter& p, const std::vector<std::array<double, 2>>& trail) {
+  if (trail.size() < 2) return;
+  cairo_new_path(p.cr());
+  for (const auto& q : trail) cairo_line_to(p.cr(), p.px(q[0]), p.py(q[1]));
+  cairo_set_line_join(p.cr(), CAIRO_LINE_JOIN_ROUND);
+  p.finish(nullptr, &kTrail, 2.0);
+}
+
+// A caption line shrinks to fit the picture's width rather than run off it.
+void captionLine(const Painter& p, double y, const std::string& s, double size_px, bool bold) {
+  cairo_select_font_face(p.cr(), "DejaVu Sans", CAIRO_FONT_SLANT_NORMAL,
+                         bold ? CAIRO_FONT_WEIGHT_BOLD : CAIRO_FONT_WEIGHT_NORMAL);
+  cairo_set_font_size(p.cr(), size_px);
+  cairo_text_extents_t e;
+  cairo_text_extents(p.cr(), s.c_str(), &e);
+  const double room = p.width() - kMarginLeft - kMarginRight;
+  if (e.x_advance > room) size_px *= room / e.x_advance;
+  p.text(kMarginLeft, y, s, size_px, 0.0, kOutline, bold);
+}
+
 void drawHeader(const Painter& p, const World& w, const RenderOptions& opts) {
+  if (!opts.caption.empty()) {
+    captionLine(p, 18, opts.caption[0], 15, true);
+    if (opts.caption.size() > 1) captionLine(p, 40, opts.caption[1], 12, false);
+    return;
+  }
   const Scene& s = w.scene();
   const Pose2 base = w.robotPose();
   p.text(kMarginLeft, 18, opts.title.empty() ? s.label() : opts.title, 15, 0.0, kOutline, true);
@@ -376,9 +415,11 @@ void draw(cairo_t* cr, const Painter& p, const World& w, const RenderOptions& op
   cairo_clip(cr);
   drawStatic(p, w);
   drawGridLines(p);  // over the table, under objects and robot
+  if (opts.target) drawTarget(p, *opts.target);
   drawObjects(p, w);
   drawRobot(p, w);
   if (!opts.path.empty()) drawPath(p, w, opts.path);
+  drawTrail(p, opts.trail);
   drawScaleBar(p);
   cairo_restore(cr);
   drawAxisLabels(p);
@@ -409,8 +450,7 @@ void renderScene(const World& world, const std::string& out_path, const RenderOp
     throw InputError(fmt::format("render output {}: unknown extension '{}' (use .png or .svg)", out_path,
                                  ext.empty() ? "(none)" : ext));
   const RenderView& v = opts.view;
-  if (!(v.x_min < v.x_max && v.y_min < v.y_max && v.pixels_per_m > 0))
-    throw InputError(fmt::format("render output {}: empty view", out_path));
+  detail::checkView(v, "render output " + out_path);
   for (size_t i = 0; i < opts.path.size(); ++i)
     if (opts.path[i].objects.size() != world.scene().objects().size())
       throw InputError(fmt::format("render output {}: path state {} has {} object poses, the scene has {}",
@@ -436,5 +476,30 @@ void renderScene(const World& world, const std::string& out_path, const RenderOp
   cairo_surface_finish(surface.get());  // SVG: flushes the file
   check(cairo_surface_status(surface.get()), out_path);
 }
+
+namespace detail {
+
+void drawScene(cairo_t* cr, const RenderView& view, const World& world, const RenderOptions& opts) {
+  draw(cr, Painter(cr, view), world, opts);
+}
+
+std::array<double, 2> pictureSize(const RenderView& view) {
+  const Painter p(nullptr, view);
+  return {p.width(), p.height()};
+}
+
+std::array<double, 4> worldRect(const RenderView& v) {
+  const Painter p(nullptr, v);
+  return {p.px(v.x_min), p.py(v.y_max), p.px(v.x_max), p.py(v.y_min)};
+}
+
+void checkCairo(cairo_status_t status, const std::string& what) { check(status, what); }
+
+void checkView(const RenderView& v, const std::string& what) {
+  if (!(v.x_min < v.x_max && v.y_min < v.y_max && v.pixels_per_m > 0))
+    throw InputError(fmt::format("{}: empty view", what));
+}
+
+}  // namespace detail
 
 }  // namespace grtc::sim

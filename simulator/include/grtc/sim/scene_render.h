@@ -7,6 +7,10 @@
 // .png (cairo image surface) or .svg (cairo SVG surface).
 #pragma once
 
+#include <array>
+#include <cstdint>
+#include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -33,18 +37,57 @@ struct PathState {
   std::vector<Pose2> objects;  ///< per Scene::objects() index
 };
 
+/// A push action's target region (the paper's disc, radius d / 2 = 0.1 m).
+struct TargetDisc {
+  double x = 0.0, y = 0.0;
+  double radius_m = 0.1;
+};
+
 struct RenderOptions {
   std::string title;              ///< empty: the scene label
   RenderView view = RenderView::full();
   /// When not empty: the gripper reference point's path (a dot per state),
   /// the objects' final poses as dashed outlines and the final gripper outline.
   std::vector<PathState> path;
+  /// Video frames: when not empty, up to two lines (the first bold) that
+  /// replace the title, the summary line and the legend.
+  std::vector<std::string> caption;
+  /// The gripper reference point's trail so far (x, y; oldest first), a line.
+  std::vector<std::array<double, 2>> trail;
+  std::optional<TargetDisc> target;  ///< drawn as a dashed disc with its centre
 };
 
 /// Draws the world's current geom poses (as of its last mj_forward or
 /// mj_step) to `out_path`. Throws InputError for an extension other than
 /// .png or .svg, or when the file cannot be written.
 void renderScene(const World& world, const std::string& out_path, const RenderOptions& opts = {});
+
+/// Pictures of many states of one scene into one reused image (video
+/// frames): the same drawing as renderScene, as packed RGB bytes.
+class FrameRenderer {
+ public:
+  FrameRenderer(std::shared_ptr<const Scene> scene, const RenderView& view);
+  ~FrameRenderer();
+  FrameRenderer(const FrameRenderer&) = delete;
+  FrameRenderer& operator=(const FrameRenderer&) = delete;
+
+  /// Rounded up to even numbers (what video encoders accept).
+  int width() const;
+  int height() const;
+  /// The world region's pixels {x0, y0, x1, y1} (x1, y1 exclusive); outside
+  /// it are the caption, the axes and their labels.
+  std::array<int, 4> worldBox() const;
+  /// Draws `state` (a Snapshot of the scene) with `opts` (its view is
+  /// ignored: the renderer's) and returns the pixels: rows top to bottom,
+  /// 3 bytes (R, G, B) each, width() * height() * 3 in all.
+  const std::vector<uint8_t>& render(const Snapshot& state, const RenderOptions& opts);
+  /// The last picture as a PNG file; throws InputError when it cannot be written.
+  void writePng(const std::string& path) const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
 
 /// Reads the "states" of a plan file (format "grtc-plan", version 1,
 /// docs/scenes.md) for drawing over `scene`. Throws InputError naming the
