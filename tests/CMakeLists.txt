@@ -271,6 +271,11 @@ grtc_test(session_table_tests system/session_table_test.cc LABEL system)
 target_link_libraries(session_table_tests PRIVATE grtc_sim_server grtc_worker grtc_coordinator grtc_replay)
 target_compile_definitions(session_table_tests PRIVATE GRTC_REPLAY_EXE="$<TARGET_FILE:grtc-replay>")
 add_dependencies(session_table_tests grtc-replay)
+# grtc-replay --video on the log of a real session (the library and the binary).
+grtc_test(session_video_tests system/session_video_test.cc LABEL system)
+target_link_libraries(session_video_tests PRIVATE grtc_sim_server grtc_worker grtc_coordinator grtc_replay)
+target_compile_definitions(session_video_tests PRIVATE GRTC_REPLAY_EXE="$<TARGET_FILE:grtc-replay>")
+add_dependencies(session_video_tests grtc-replay)
 grtc_cli_test(coordinator_bad_sample_only --stderr "^grtc-coordinator: .*unknown phase 'grasp'" 2
   ${coord_cli} --sample-only push,grasp --lcm-url memq://)
 

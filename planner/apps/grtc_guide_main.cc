@@ -7,7 +7,6 @@
 #include <chrono>
 #include <cstdio>
 #include <fstream>
-#include <map>
 #include <nlohmann/json.hpp>
 
 #include "grtc/common/errors.h"
@@ -58,18 +57,26 @@ class VideoRecorder : public planner::PlanExecutor {
                                                        : "planning the " + p.phase;
     if (!timeline.marks.empty() && timeline.marks.back().phase == phase && timeline.marks.back().action == p.action_index)
       return;
-    sim::TimelineMark m{now(), phase, fmt::format("action {}: {}", p.action_index, p.action), p.action_index, {}};
-    if (p.phase == "executing" && !timeline.marks.empty()) m.detail = timeline.marks.back().detail;
-    if (auto it = targets_.find(p.action_index); it != targets_.end()) m.target = it->second;
-    timeline.marks.push_back(m);
+    timeline.marks.push_back({now(), phase, "", p.action_index, {}});
   }
-  /// Push targets, known once the session is over (SessionResult::actions).
+  /// The actions, their targets and outcomes, known once the session is over
+  /// (SessionResult::actions, one per proposal; the final reach is not there).
   void finish(const planner::SessionResult& r, const sim::Snapshot& start) {
-    for (size_t i = 0; i < r.actions.size(); ++i)
-      if (!r.actions[i].outcome.action.isReach())
-        targets_[static_cast<int>(i)] = {r.actions[i].outcome.action.x, r.actions[i].outcome.action.y, radius_};
-    for (sim::TimelineMark& m : timeline.marks)
-      if (auto it = targets_.find(m.action); it != targets_.end() && m.phase != "planning the reach") m.target = it->second;
+    for (sim::TimelineMark& m : timeline.marks) {
+      const auto i = static_cast<size_t>(m.action);
+      if (m.action >= 0 && i < r.actions.size()) {
+        const planner::HighLevelAction& a = r.actions[i].outcome.action;
+        m.detail = fmt::format("action {}: {}", i, planner::describe(a));
+        if (!a.isReach() && m.phase != "planning the reach") m.target = sim::TargetDisc{a.x, a.y, radius_};
+      } else if (m.action >= 0) {
+        m.detail = fmt::format("action {}: reach the goal", m.action);
+      }
+      if (m.action > 0 && static_cast<size_t>(m.action) <= r.actions.size()) {
+        const planner::ActionOutcome& o = r.actions[i - 1].outcome;
+        m.detail += fmt::format("  |  last: action {} {}", i - 1,
+                                o.success ? "done" : fmt::format("failed in {}: {}", o.failed_phase, o.reason));
+      }
+    }
     timeline.first = start;
     timeline.end_s = now();
     timeline.last = r.final_state;
@@ -81,7 +88,6 @@ class VideoRecorder : public planner::PlanExecutor {
   double now() const { return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0_).count(); }
   std::chrono::steady_clock::time_point t0_ = std::chrono::steady_clock::now();
   double radius_;
-  std::map<int, sim::TargetDisc> targets_;
 };
 
 nlohmann::json toJson(const planner::SessionResult& r, const Options& opt) {
