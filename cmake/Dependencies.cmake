@@ -80,3 +80,12 @@ function(grtc_lcm_types target)
   target_include_directories(${target} SYSTEM INTERFACE "${out_dir}")
   target_link_libraries(${target} INTERFACE grtc::lcm)
 endfunction()
+
+# --- 3D view (grtc_render3d, grtc-viewer): only headers at build time. The
+# headless GL libraries (libEGL.so.1 with Mesa's surfaceless platform,
+# libOSMesa.so.8) are opened at run time, and MuJoCo loads its GL entry points
+# itself (libmujoco.so links no GL), so a machine without them builds and runs
+# everything but the 3D view. GLFW (libglfw3-dev) is linked by grtc-viewer only.
+find_path(EGL_INCLUDE_DIR EGL/egl.h REQUIRED)     # libegl-dev
+find_path(OSMESA_INCLUDE_DIR GL/osmesa.h REQUIRED)  # libosmesa6-dev
+find_package(glfw3 3.3 REQUIRED)                  # target glfw

@@ -10,7 +10,7 @@ add_library(grtc_console
   src/console_input.cc
   src/change_report.cc)
 target_include_directories(grtc_console PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(grtc_console PUBLIC grtc_wire grtc_planner grtc_sim fmt::fmt)
+target_link_libraries(grtc_console PUBLIC grtc_wire grtc_planner grtc_sim fmt::fmt PRIVATE grtc_render3d)
 grtc_warnings(grtc_console)
 
 add_library(grtc_console_tui src/tui.cc)

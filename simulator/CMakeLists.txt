@@ -18,7 +18,9 @@ target_sources(grtc_sim PRIVATE
   src/plan_overlay.cc)
 target_link_libraries(grtc_sim PRIVATE PkgConfig::CAIRO nlohmann_json::nlohmann_json)
 
+add_subdirectory(render3d)
+
 add_executable(grtc-scene apps/grtc_scene_main.cc)
-target_link_libraries(grtc-scene PRIVATE grtc_sim CLI11::CLI11)
+target_link_libraries(grtc-scene PRIVATE grtc_sim grtc_render3d CLI11::CLI11)
 grtc_warnings(grtc-scene)
 add_subdirectory(server)

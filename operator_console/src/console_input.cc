@@ -89,6 +89,7 @@ bool ConsoleModel::keyBrowseOrTarget(int k) {
     case 'c': cancel(); return true;
     case '!': estop(true); return true;
     case 'p': snap(fmt::format("console_{}.png", ++snap_count_)); return true;
+    case 'P': snap(fmt::format("console_{}_3d.png", ++snap_count_), true); return true;
     case '?': help_ = true; return say("help: any key closes it"), true;
     case 'q': quit_ = true; return true;
     default: return false;

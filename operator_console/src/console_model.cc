@@ -12,6 +12,7 @@
 #include "grtc/messaging/convert.h"
 #include "grtc/planner/actions.h"
 #include "grtc/planner/push_problem.h"
+#include "grtc/render3d/view3d.h"
 #include "grtc/sim/scene_render.h"
 #include "grtc/sim/world.h"
 
@@ -347,17 +348,24 @@ bool ConsoleModel::editSuggestion() {
   return true;
 }
 
-bool ConsoleModel::snap(const std::string& file) {
+bool ConsoleModel::snap(const std::string& file, bool three_d) {
   if (!scene_ || !world_) return reject("no scene or world state to draw yet");
   const std::string path = file.empty() || file[0] == '/' ? file : options_.snap_dir + "/" + file;
   try {
     sim::World world(scene_);
     world.restore(msg::snapshotOf(*world_, *scene_));
     mj_forward(world.model(), world.data());
-    sim::RenderOptions opts;
-    opts.title = fmt::format("{} state {}", scene_->label(), world_->state_id);
-    opts.view = sim::RenderView::shelf();
-    sim::renderScene(world, path, opts);
+    const std::string title = fmt::format("{} state {}", scene_->label(), world_->state_id);
+    if (three_d) {
+      render3d::View3dOptions opts;
+      opts.caption = title;
+      render3d::renderScene3d(world, path, opts);  // no GL context: GlUnavailable, an InputError
+    } else {
+      sim::RenderOptions opts;
+      opts.title = title;
+      opts.view = sim::RenderView::shelf();
+      sim::renderScene(world, path, opts);
+    }
   } catch (const InputError& e) {
     return reject(e.what());
   }
@@ -390,7 +398,11 @@ bool ConsoleModel::onCommand(const std::string& line) {
     if (w.size() == 2 && w[1] == "reset") return estop(false);
     return reject("estop: 'estop' engages, 'estop reset' releases");
   }
-  if (cmd == "snap") return arity(1, "snap FILE.png|FILE.svg") && snap(w[1]);
+  if (cmd == "snap") {
+    if (w.size() == 3 && w[2] != "top" && w[2] != "3d") return reject(fmt::format("snap: view '{}' is top or 3d", w[2]));
+    if (w.size() != 2 && w.size() != 3) return reject("usage: snap FILE.png|FILE.svg [top|3d]");
+    return snap(w[1], w.size() == 3 && w[2] == "3d");
+  }
   if (cmd == "help") {
     help_ = !help_;
     return say(help_ ? "help: any key closes it" : "");
@@ -408,10 +420,10 @@ std::vector<std::string> ConsoleModel::helpLines() const {
       "",
       "keys:  0-9/Tab select an object   Enter choose it, then Enter send the target",
       "       arrows/hjkl move the cursor 1 cm, Shift+arrows/HJKL 5 cm   Esc abort",
-      "       r reach   s show suggestion   a accept it   e edit it   c cancel   p snapshot",
+      "       r reach   s show suggestion   a accept it   e edit it   c cancel   p/P snapshot (top/3D)",
       "       ! E-STOP (halts the robot)   : command line   ? help   q quit   mouse: click",
       "commands:  push OBJ X Y   reach   suggest   accept   cancel   estop [reset]",
-      "           snap FILE.png|FILE.svg   help   quit",
+      "           snap FILE.png|FILE.svg [top|3d]   help   quit",
       "map: x (into the shelf) left->right, y up; # walls, digits objects,",
       "     G the goal, @ gripper, = fingers, - arm, + cursor, o target disc,",
       "     S the suggestion's target",

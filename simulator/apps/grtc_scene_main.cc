@@ -10,6 +10,7 @@
 #include <string>
 
 #include "grtc/common/errors.h"
+#include "grtc/render3d/view3d.h"
 #include "grtc/sim/scene.h"
 #include "grtc/sim/scene_generator.h"
 #include "grtc/sim/scene_render.h"
@@ -57,6 +58,15 @@ void runGenerate(const GenerateOptions& o) {
 }
 
 void runRender(const RenderCommand& o) {
+  if (o.view == "3d") {
+    if (!o.plan.empty()) throw grtc::InputError("render: --plan is drawn on the top-down views (full, shelf), not 3d");
+    grtc::sim::World world(grtc::sim::Scene::loadFile(o.scene));
+    grtc::render3d::View3dOptions opts;
+    opts.caption = o.title.empty() ? o.scene : o.title;
+    grtc::render3d::renderScene3d(world, o.out, opts);
+    std::cout << o.out << "\n";
+    return;
+  }
   grtc::sim::RenderOptions opts;
   opts.title = o.title.empty() ? o.scene : o.title;
   opts.view = o.view == "shelf" ? grtc::sim::RenderView::shelf() : grtc::sim::RenderView::full();
@@ -80,7 +90,7 @@ int main(int argc, char** argv) {
   app.footer(
       "Exit codes:\n"
       "  0  success\n"
-      "  2  bad input: an option, file or value was rejected (message on stderr)\n"
+      "  2  bad input: an option, file or value was rejected, or no GL context for --view 3d (message on stderr)\n"
       "  3  internal error (a bug: please report it)");
   app.require_subcommand(1);
   app.failure_message([](const CLI::App*, const CLI::Error& e) {
@@ -125,11 +135,13 @@ int main(int argc, char** argv) {
   RenderCommand ren;
   CLI::App* render = app.add_subcommand("render", "Draw a scene's start state, optionally with a plan");
   render->add_option("scene", ren.scene, "Scene MJCF file")->required();
-  render->add_option("--out", ren.out, "Output picture: .png or .svg")->required();
+  render->add_option("--out", ren.out, "Output picture: .png or .svg (3d: .png)")->required();
   render->add_option("--plan", ren.plan, "Plan file (grtc-plan JSON) to draw over the scene");
   render->add_option("--title", ren.title, "Title (default: the scene path)");
-  render->add_option("--view", ren.view, "full: robot and shelf; shelf: shelf and gripper, magnified")
-      ->check(CLI::IsMember({"full", "shelf"}))
+  render->add_option("--view", ren.view,
+                     "full: robot and shelf; shelf: shelf and gripper, magnified (both top-down); 3d: MuJoCo's "
+                     "perspective view from the robot's side, headless (GRTC_GL=auto|egl|osmesa)")
+      ->check(CLI::IsMember({"full", "shelf", "3d"}))
       ->capture_default_str();
 
   try {

@@ -152,7 +152,8 @@ class ConsoleModel {
   bool sendReach();
   bool send(grtc_msgs::action_t a);
   bool cancel();
-  bool snap(const std::string& file);
+  /// `three_d`: MuJoCo's perspective view (render3d), else the top-down shelf view.
+  bool snap(const std::string& file, bool three_d = false);
   bool showSuggestion();
   bool acceptSuggestion();
   bool editSuggestion();
