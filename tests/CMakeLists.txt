@@ -353,3 +353,16 @@ set_tests_properties(architecture_links PROPERTIES TIMEOUT 120 LABELS unit)
 add_test(NAME architecture_lines_and_clock
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/architecture/check_rules.sh ${GRTC_SOURCE_DIR} lines clock)
 set_tests_properties(architecture_lines_and_clock PROPERTIES TIMEOUT 60 LABELS unit)
+
+# The 3D view (simulator/render3d, simulator/viewer; docs/scenes.md "3D pictures"):
+# frames on a headless GL context, grtc-scene render --view 3d with both
+# back-ends and without a GL context, grtc-viewer under Xvfb against a session.
+grtc_test(render3d_tests render3d/view3d_test.cc)
+target_link_libraries(render3d_tests PRIVATE grtc_render3d)
+add_executable(png_probe render3d/png_probe.cc)
+target_link_libraries(png_probe PRIVATE PkgConfig::CAIRO)
+add_test(NAME render3d_cli COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/render3d/render3d_cli.sh ${CMAKE_BINARY_DIR} ${GRTC_SOURCE_DIR})
+set_tests_properties(render3d_cli PROPERTIES TIMEOUT 120 LABELS unit)
+add_test(NAME viewer_xvfb
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/render3d/viewer_xvfb_test.sh ${CMAKE_BINARY_DIR} ${GRTC_SOURCE_DIR} 7795)
+set_tests_properties(viewer_xvfb PROPERTIES TIMEOUT 300 RESOURCE_LOCK system_cores LABELS system)

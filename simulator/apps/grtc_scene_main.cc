@@ -4,12 +4,16 @@
 #include <CLI/CLI.hpp>
 #include <fmt/format.h>
 
+#include <algorithm>
+#include <chrono>
 #include <cstdint>
+#include <vector>
 #include <fstream>
 #include <iostream>
 #include <string>
 
 #include "grtc/common/errors.h"
+#include "grtc/render3d/headless_gl.h"
 #include "grtc/render3d/view3d.h"
 #include "grtc/sim/scene.h"
 #include "grtc/sim/scene_generator.h"
@@ -35,6 +39,8 @@ struct RenderCommand {
   std::string plan;
   std::string title;
   std::string view = "full";
+  int bench_frames = 0;
+  bool no_shadows = false;
 };
 
 void runGenerate(const GenerateOptions& o) {
@@ -57,12 +63,34 @@ void runGenerate(const GenerateOptions& o) {
   std::cout << o.out << "\n";
 }
 
+// The cost of a frame once the context exists (BENCHMARKS.md): draw and read
+// back `frames` times, print the median and the back-end on stderr.
+void benchFrames(const grtc::sim::World& world, const grtc::render3d::View3dOptions& opts, int frames) {
+  const auto gl = grtc::render3d::HeadlessGl::create();
+  grtc::render3d::SceneRenderer3d renderer(world.scene(), opts);
+  const auto camera = grtc::render3d::Camera3d::shelfFromRobot(world.scene());
+  std::vector<double> ms;
+  for (int i = 0; i < frames; ++i) {
+    const auto t0 = std::chrono::steady_clock::now();
+    renderer.render(world.data(), camera);
+    ms.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
+  }
+  std::sort(ms.begin(), ms.end());
+  fmt::print(stderr, "grtc-scene: 3d frame {}x{}{}: median {:.1f} ms over {} frames (min {:.1f}, max {:.1f}) on {}\n",
+             opts.width, opts.height, opts.shadows ? "" : " without shadows", ms[ms.size() / 2], frames, ms.front(),
+             ms.back(), gl->describe());
+}
+
 void runRender(const RenderCommand& o) {
+  if (o.view != "3d" && (o.bench_frames > 0 || o.no_shadows))
+    throw grtc::InputError("render: --no-shadows and --bench-frames are for --view 3d");
   if (o.view == "3d") {
     if (!o.plan.empty()) throw grtc::InputError("render: --plan is drawn on the top-down views (full, shelf), not 3d");
     grtc::sim::World world(grtc::sim::Scene::loadFile(o.scene));
     grtc::render3d::View3dOptions opts;
     opts.caption = o.title.empty() ? o.scene : o.title;
+    opts.shadows = !o.no_shadows;
+    if (o.bench_frames > 0) benchFrames(world, opts, o.bench_frames);
     grtc::render3d::renderScene3d(world, o.out, opts);
     std::cout << o.out << "\n";
     return;
@@ -143,6 +171,9 @@ int main(int argc, char** argv) {
                      "perspective view from the robot's side, headless (GRTC_GL=auto|egl|osmesa)")
       ->check(CLI::IsMember({"full", "shelf", "3d"}))
       ->capture_default_str();
+  render->add_flag("--no-shadows", ren.no_shadows, "3d: without shadows (cheaper in software GL)");
+  render->add_option("--bench-frames", ren.bench_frames, "3d: also draw N frames and print the median cost on stderr")
+      ->check(CLI::Range(1, 10000));
 
   try {
     app.parse(argc, argv);

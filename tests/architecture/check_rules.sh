@@ -5,7 +5,9 @@
 #      (grtc/common/clock.h): no std::chrono clock's now(), no msg::nowUtime();
 #   3. the link graph (cmake --graphviz of a fresh configure): grtc-estop and
 #      grtc_bridge_safety depend on neither OMPL, MuJoCo nor grtc_planner, and
-#      grtc_bus on nothing of the planner or the physics.
+#      grtc_bus on nothing of the planner or the physics; the physics, the
+#      planning core and the nodes that do not draw link no GL (grtc_render3d,
+#      grtc_viewer, GLFW: only grtc-scene, the console and grtc-viewer draw).
 # Usage: check_rules.sh SOURCE_DIR [lines|clock|links]...  (default: all three)
 set -u
 src=${1:?usage: check_rules.sh SOURCE_DIR [lines|clock|links]...}
@@ -15,7 +17,7 @@ cd "$src" || exit 2
 # The libraries of the processes (nodes and their bus); mains and the
 # planning core are not in this list.
 process_dirs=(messaging/bus messaging/wire messaging/fuzz planner/coordinator planner/worker planner/replay
-              simulator/server robot_bridge/src robot_bridge/include operator_console/src operator_console/include)
+              simulator/server simulator/viewer robot_bridge/src robot_bridge/include operator_console/src operator_console/include)
 failed=0
 
 for check in $checks; do
@@ -51,6 +53,16 @@ for check in $checks; do
         bad=$(echo "$deps" | grep -iE '^(grtc_planner|grtc_sim|grtc_wire)$|ompl|mujoco')
         if [ -n "$bad" ]; then
           echo "check_rules: $target depends on $(echo $bad) (its link graph: $(echo $deps))"
+          failed=1
+        fi
+      done
+      for target in ${GRTC_NO_GL_TARGETS:-grtc_sim grtc_planner grtc_sim_server grtc_worker grtc_coordinator grtc_bridge grtc-sim grtc-worker grtc-coordinator grtc-bridge}; do
+        dot="$tmp/graph/g.dot.$target"
+        [ -f "$dot" ] || { echo "check_rules: no link graph for $target"; failed=1; continue; }
+        deps=$(grep -oE 'label = "[^"]+"' "$dot" | sed 's/label = "//; s/"$//; s/\\n.*//' | sort -u)
+        bad=$(echo "$deps" | grep -iE '^(grtc_render3d|grtc_viewer)$|glfw|opengl|libGL|EGL|OSMesa')
+        if [ -n "$bad" ]; then
+          echo "check_rules: $target links GL: $(echo $bad) (its link graph: $(echo $deps))"
           failed=1
         fi
       done

@@ -229,6 +229,19 @@ TEST(ConsoleModelTest, SnapWritesPicturesAndRejectsOtherExtensions) {
   EXPECT_TRUE(f.sent.empty());
 }
 
+TEST(ConsoleModelTest, SnapIn3dWritesMujocosViewAndRejectsAnUnknownView) {
+  ConsoleFixture f;
+  const auto dir = std::filesystem::temp_directory_path() / "grtc_console_snap_test";
+  std::filesystem::create_directories(dir);
+  const std::string png = (dir / "state_3d.png").string();
+  std::filesystem::remove(png);
+  ASSERT_TRUE(f.model.onCommand("snap " + png + " 3d")) << f.model.message();
+  EXPECT_GT(std::filesystem::file_size(png), 10000u);
+  EXPECT_FALSE(f.model.onCommand("snap " + png + " side"));
+  EXPECT_EQ(f.model.message(), "rejected: snap: view 'side' is top or 3d");
+  EXPECT_FALSE(f.model.onCommand("snap " + (dir / "state_3d.svg").string() + " 3d"));
+}
+
 TEST(ConsoleModelTest, QuitAndHelp) {
   ConsoleFixture f;
   f.model.onKey('?');

@@ -72,6 +72,8 @@ class SceneRenderer3d {
   std::array<double, 2> project(const std::array<double, 3>& world_point) const;
 
   const mjModel* model() const { return model_; }
+  /// The scene of the last draw (mjv_moveCamera reads it).
+  const mjvScene* scene() const { return &scn_; }
   const View3dOptions& options() const { return options_; }
   void setCaption(std::string caption) { options_.caption = std::move(caption); }
 
