@@ -11,6 +11,9 @@ PACKAGES=(
   libcairo2-dev iproute2 libncurses-dev tmux
   libsodium-dev  # the lab key: message authentication (crypto_auth)
   ompl-demos  # ompl_benchmark_statistics: tests read our OMPL benchmark logs with it
+  # The 3D view (grtc_render3d, grtc-viewer): headers of EGL, OSMesa and GLFW; Mesa's
+  # software EGL (surfaceless platform) and its driver; Xvfb for the viewer's test.
+  libegl-dev libegl-mesa0 libgl1-mesa-dri libosmesa6-dev libglfw3-dev xvfb
 )
 
 missing=()
