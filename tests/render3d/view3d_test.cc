@@ -77,9 +77,10 @@ TEST_F(View3dTest, TheGoalIsDrawnWhereTheStateHasIt) {
   // other object: the green moves with it.
   const sim::ShelfInterior& s = scene_->shelf();
   const double x = s.x_min + 0.06, y = 0.5 * (s.y_min + s.y_max);
-  for (const sim::MovableObject& o : scene_->objects())
-    if (!o.is_goal)
-      ASSERT_GT(std::hypot(world.data()->qpos[o.qpos_adr] - x, world.data()->qpos[o.qpos_adr + 1] - y), 0.09);
+  for (const sim::MovableObject& o : scene_->objects()) {
+    if (o.is_goal) continue;
+    ASSERT_GT(std::hypot(world.data()->qpos[o.qpos_adr] - x, world.data()->qpos[o.qpos_adr + 1] - y), 0.09);
+  }
   world.data()->qpos[goal.qpos_adr] = x;
   world.data()->qpos[goal.qpos_adr + 1] = y;
   mj_forward(world.model(), world.data());

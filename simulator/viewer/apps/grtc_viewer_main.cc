@@ -13,6 +13,7 @@
 #include "grtc/messaging/bus.h"
 #include "grtc/messaging/lcm_bus.h"
 #include "grtc/messaging/node_loop.h"
+#include "grtc/render3d/headless_gl.h"
 #include "grtc/viewer/glfw_view.h"
 #include "grtc/viewer/viewer_node.h"
 
@@ -39,6 +40,7 @@ int run(Options& opt) {
   installStopSignals();
   msg::runNode(bus, node, stopFlag());
   spdlog::info("stopped at state {}; {}", node.shownStateId(), bus.countsSummary());
+  if (!view.failure().empty()) throw render3d::GlUnavailable(view.failure());
   // A screenshot asked for and never taken (stopped first) is a failed run.
   return !opt.view.screenshot.empty() && !view.done() ? kExitNoSolution : kExitOk;
 }

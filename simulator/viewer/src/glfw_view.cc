@@ -74,13 +74,20 @@ void GlfwView::setScene(std::shared_ptr<const sim::Scene> scene) {
   world_ = nullptr;
   render3d::View3dOptions o;
   o.shadows = options_.shadows;
-  renderer_ = std::make_unique<render3d::SceneRenderer3d>(*scene_, o, render3d::SceneRenderer3d::Target::kWindow);
+  try {
+    renderer_ = std::make_unique<render3d::SceneRenderer3d>(*scene_, o, render3d::SceneRenderer3d::Target::kWindow);
+  } catch (const render3d::GlUnavailable& e) {  // the window's context cannot run MuJoCo's renderer
+    failure_ = e.what();
+    done_ = true;
+    return;
+  }
   mjv_defaultCamera(&camera_);
   render3d::Camera3d::shelfFromRobot(*scene_).applyTo(camera_);
   glfwSetWindowTitle(window_, fmt::format("grtc-viewer: {} (waiting for GRTC_WORLD_STATE)", scene_->label()).c_str());
 }
 
 void GlfwView::show(const sim::World& world, int64_t state_id, const std::string& caption) {
+  if (!renderer_) return;
   world_ = &world;
   state_id_ = state_id;
   frames_of_state_ = 0;
@@ -111,7 +118,7 @@ void GlfwView::refresh() {
   // Software GL draws a frame in tens of milliseconds: only when something
   // changed, and on every step while a screenshot waits for its frames.
   const bool shot_pending = !options_.screenshot.empty() && world_;
-  if (world_ && (dirty_ || shot_pending)) draw();
+  if (renderer_ && world_ && (dirty_ || shot_pending)) draw();
 }
 
 void GlfwView::draw() {

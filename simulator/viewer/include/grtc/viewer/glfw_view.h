@@ -41,6 +41,8 @@ class GlfwView : public Display {
   void refresh() override;
   bool done() const override { return done_; }
 
+  /// Why the view ended on its own, when it could not draw ("" otherwise).
+  const std::string& failure() const { return failure_; }
   /// "GLFW 3.3.8 ... on llvmpipe ...": what draws the window.
   std::string describe() const { return description_; }
 
@@ -50,7 +52,7 @@ class GlfwView : public Display {
 
   GlfwViewOptions options_;
   GLFWwindow* window_ = nullptr;
-  std::string description_;
+  std::string description_, failure_;
   std::shared_ptr<const sim::Scene> scene_;
   std::unique_ptr<render3d::SceneRenderer3d> renderer_;
   mjvCamera camera_{};
