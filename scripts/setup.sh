@@ -11,6 +11,7 @@ PACKAGES=(
   libcairo2-dev iproute2 libncurses-dev tmux
   libsodium-dev  # the lab key: message authentication (crypto_auth)
   ompl-demos  # ompl_benchmark_statistics: tests read our OMPL benchmark logs with it
+  nftables  # scripts/lab.sh: packet loss on the links of a lab of namespaces
 )
 
 missing=()

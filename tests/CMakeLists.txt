@@ -239,6 +239,16 @@ foreach(mode session kill-worker fuzz restart bridge auth)
   math(EXPR system_port "${system_port} + 1")
 endforeach()
 
+# The system across the hosts of a lab of network namespaces (scripts/lab.sh), links
+# impaired (tests/system/lab_test.sh; skipped, exit 77, without root or nftables).
+set(lab_port 7771)
+foreach(mode links clean lossy cut-worker cut-robot)
+  add_test(NAME lab_${mode}
+    COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/system/lab_test.sh ${mode} ${CMAKE_BINARY_DIR} ${GRTC_SOURCE_DIR} ${lab_port})
+  set_tests_properties(lab_${mode} PROPERTIES TIMEOUT 150 RESOURCE_LOCK system_cores LABELS system SKIP_RETURN_CODE 77)
+  math(EXPR lab_port "${lab_port} + 1")
+endforeach()
+
 # The coordinator's parts and the coordinator on a MemoryBus and a FakeClock.
 grtc_test(coordinator_tests
   coordinator/coordinator_test.cc
@@ -353,3 +363,9 @@ set_tests_properties(architecture_links PROPERTIES TIMEOUT 120 LABELS unit)
 add_test(NAME architecture_lines_and_clock
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/architecture/check_rules.sh ${GRTC_SOURCE_DIR} lines clock)
 set_tests_properties(architecture_lines_and_clock PROPERTIES TIMEOUT 60 LABELS unit)
+
+# The lab's impairing relay: its configuration and its schedule (tools/impair_relay).
+add_executable(impairer_tests tools/impairer_test.cc)
+target_link_libraries(impairer_tests PRIVATE grtc_impair GTest::gtest_main)
+grtc_warnings(impairer_tests)
+gtest_discover_tests(impairer_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS unit)

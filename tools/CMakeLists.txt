@@ -9,3 +9,8 @@ grtc_warnings(grtc_impair)
 add_executable(grtc-impair-relay impair_relay/src/impair_relay_main.cc)
 target_link_libraries(grtc-impair-relay PRIVATE grtc_impair CLI11::CLI11)
 grtc_warnings(grtc-impair-relay)
+
+# grtc-lab-probe: numbered, timestamped datagrams across a lab; counts and delays.
+add_executable(grtc-lab-probe impair_relay/src/lab_probe_main.cc)
+target_link_libraries(grtc-lab-probe PRIVATE grtc_common fmt::fmt CLI11::CLI11)
+grtc_warnings(grtc-lab-probe)
