@@ -14,8 +14,9 @@
 #               succeeds, the cut worker is up again afterwards
 #   cut-robot   plans executed by grtc-bridge (sim backend, real time) on the robot host; the
 #               robot host is cut from the console host (the coordinator) for 3 s during an
-#               execution: the bridge's watchdog stops it, the session ends (either way)
-#               without any plan executed from a state that was not the current one
+#               execution: the bridge's watchdog stops it, the coordinator learns so once the
+#               link is back (within 10 s), and the session ends (either way) without any
+#               plan executed from a state that was not the current one, none twice
 # Exit 77 (skipped) when the machine cannot make namespaces (not root, no nftables).
 set -uo pipefail
 MODE=$1 BUILD=$2 SRC=$3 PORT=$4
@@ -212,11 +213,15 @@ case $MODE in
   cut-robot)
     lab_session --scene "$SRC/scenes/bench/scene_02.xml" --workers 2 "${SCRIPTED[@]}" \
       --bridge "--backend sim --perturbation none --seed 1 --pace 1" \
-      -- "${COORD[@]}" --executor bridge --session-id lab-cut-robot
+      -- --time-limit 60 --push-time-limit 10 --json --seed 1 --session-id lab-cut-robot
     line=$(wait_for "accepted, .* controls" "$WORK/run/bridge.log" 40) || fail "the bridge accepted no plan"
     "${LAB[@]}" cut "$WORK/run" robot console || fail "lab.sh cut robot console failed"
     sleep 3
     "${LAB[@]}" restore "$WORK/run" robot console || fail "lab.sh restore failed"
+    # Resuming cleanly: the coordinator learns how the stopped execution ended once it hears
+    # the robot again, rather than waiting out its execution timeout or the session's budget.
+    wait_for "/e[0-9]*: failed: watchdog -> state" "$WORK/run/coordinator.log" 10 >/dev/null ||
+      fail "10 s after the link came back the coordinator still did not know the watchdog had stopped the execution ($(grep -o 'GRTC_EXEC_STATUS: [0-9]* accepted' "$WORK/run/coordinator.log" | tail -n 1) so far; bridge: $(grep -o 'stopped: watchdog.*' "$WORK/run/bridge.log" | head -n 1))"
     wait_lab 90
     summary
     [[ $LAB_STATUS -eq 0 || $LAB_STATUS -eq 1 ]] || fail "lab.sh exit $LAB_STATUS"
@@ -244,5 +249,6 @@ case $MODE in
     ;;
   *) echo "unknown mode $MODE" >&2; exit 2 ;;
 esac
-rm -rf "$WORK"
+# LAB_TEST_KEEP=1 keeps the logs of a passing run too.
+if [[ -n ${LAB_TEST_KEEP:-} ]]; then echo "logs kept in $WORK"; else rm -rf "$WORK"; fi
 echo "ok (lab $MODE)"
