@@ -145,6 +145,7 @@ LAB_PIDS=()
 finish() {  # the one way out: everything of the lab goes, the logs stay
   local status=$1
   trap '' INT TERM
+  trap - EXIT
   lab_down
   echo "lab.sh: lab $ID removed; logs in $RUN_DIR (relay: relay.log, drops: loss_counts.txt)" >&2
   exit "$status"

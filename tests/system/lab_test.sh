@@ -120,8 +120,8 @@ case $MODE in
     lab_set_link a 0 0 0 0 0 && lab_set_link b 10 0 0 0 0 && lab_set_link c 0 20 10 5 0 || fail "lab_set_link"
     lab_start_relay "$BUILD" 1
     sleep 0.3
-    probe() {  # HOST SENDER SIZE COUNT: the receiver's JSON line
-      ip netns exec "$(lab_ns "$1")" "$BUILD"/tools/grtc-lab-probe receive --port "$PORT" --expect "$4" --timeout 20 \
+    probe() {  # HOST SENDER SIZE COUNT [TIMEOUT]: the receiver's JSON line (across a cut: 3 s)
+      ip netns exec "$(lab_ns "$1")" "$BUILD"/tools/grtc-lab-probe receive --port "$PORT" --expect "$4" --timeout "${5:-20}" \
         --quiet 1 >"$WORK/probe-$1.json" 2>>"$WORK/probe.log" &
       local rx=$!
       sleep 0.3
@@ -150,16 +150,16 @@ case $MODE in
     in_range "clean link delay" "$(json "$r" max)" 0 5
     # A cut: nothing either way; restored: everything again.
     lab_cut a || fail "lab_cut"
-    r=$(probe a b 200 100); echo "links: a cut: $r"
+    r=$(probe a b 200 100 3); echo "links: a cut: $r"
     [[ $(json "$r" unique) -eq 0 ]] || fail "datagrams crossed a cut link: $r"
-    r=$(probe b a 200 100)
+    r=$(probe b a 200 100 3)
     [[ $(json "$r" unique) -eq 0 ]] || fail "datagrams left a cut host: $r"
     lab_restore a || fail "lab_restore"
     r=$(probe a b 200 100); echo "links: a restored: $r"
     [[ $(json "$r" unique) -eq 100 ]] || fail "a restored link lost datagrams: $r"
     lab_cut a c || fail "lab_cut a c"
     sleep 0.3
-    r=$(probe c a 200 100); echo "links: a <-> c cut: $r"
+    r=$(probe c a 200 100 3); echo "links: a <-> c cut: $r"
     [[ $(json "$r" unique) -eq 0 ]] || fail "datagrams crossed the cut between a and c: $r"
     r=$(probe b a 200 100)
     [[ $(json "$r" lost) -lt 40 ]] || fail "the cut between a and c cut b too: $r"
@@ -221,7 +221,7 @@ case $MODE in
     # Resuming cleanly: the coordinator learns how the stopped execution ended once it hears
     # the robot again, rather than waiting out its execution timeout or the session's budget.
     wait_for "/e[0-9]*: failed: watchdog -> state" "$WORK/run/coordinator.log" 10 >/dev/null ||
-      fail "10 s after the link came back the coordinator still did not know the watchdog had stopped the execution ($(grep -o 'GRTC_EXEC_STATUS: [0-9]* accepted' "$WORK/run/coordinator.log" | tail -n 1) so far; bridge: $(grep -o 'stopped: watchdog.*' "$WORK/run/bridge.log" | head -n 1))"
+      fail "10 s after the link came back the coordinator had logged no 'failed: watchdog' for the execution the bridge stopped ($(grep -o "exec [^ ]* '[^']*': stopped: watchdog.*" "$WORK/run/bridge.log" | head -n 1))"
     wait_lab 90
     summary
     [[ $LAB_STATUS -eq 0 || $LAB_STATUS -eq 1 ]] || fail "lab.sh exit $LAB_STATUS"
