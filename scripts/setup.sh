@@ -15,6 +15,7 @@ PACKAGES=(
   # The 3D view (grtc_render3d, grtc-viewer): headers of EGL, OSMesa and GLFW; Mesa's
   # software EGL (surfaceless platform) and its driver; Xvfb for the viewer's test.
   libegl-dev libegl-mesa0 libgl1-mesa-dri libosmesa6-dev libglfw3-dev xvfb
+  nftables  # scripts/lab.sh: packet loss on the links of a lab of namespaces
 )
 
 missing=()
