@@ -542,7 +542,10 @@ TEST_F(SceneRender, WritesPngAndSvg) {
   const fs::path png = fs::path(testing::TempDir()) / "scene_01.png";
   const fs::path svg = fs::path(testing::TempDir()) / "scene_01.svg";
   renderScene(world_, png.string());
-  renderScene(world_, svg.string(), {.title = "scene 01", .view = RenderView::shelf(), .path = {}});
+  RenderOptions svg_options;
+  svg_options.title = "scene 01";
+  svg_options.view = RenderView::shelf();
+  renderScene(world_, svg.string(), svg_options);
   ASSERT_GT(fs::file_size(png), 1000u);
   EXPECT_EQ(readText(png).substr(1, 3), "PNG");
   ASSERT_GT(fs::file_size(svg), 1000u);
@@ -571,7 +574,9 @@ TEST_F(SceneRender, ReadsAndDrawsAPlan) {
   ASSERT_EQ(path.size(), 2u);
   EXPECT_DOUBLE_EQ(path[1].robot.x, -0.22);
   const fs::path png = fs::path(testing::TempDir()) / "plan.png";
-  renderScene(world_, png.string(), {.title = "", .view = RenderView::full(), .path = path});
+  RenderOptions plan_options;
+  plan_options.path = path;
+  renderScene(world_, png.string(), plan_options);
   EXPECT_GT(fs::file_size(png), 1000u);
 }
 
