@@ -66,6 +66,7 @@ class Session {
       const std::optional<HighLevelAction> action = source_.next(world_, history);
       const double guidance_s = secondsSince(t_guidance);
       result_.guidance_time_s += guidance_s;
+      result_.proposals.push_back({elapsed(), action ? describe(*action) : "none", source_.lastReason()});
       if (probe_after) {
         if (std::optional<SessionResult> done = reachBeside(index, action ? &*action : nullptr)) return *done;
         if (remaining() <= 0) return finish("out_of_time");

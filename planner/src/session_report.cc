@@ -17,6 +17,13 @@ nlohmann::json actionsJson(const SessionResult& r) {
   return actions;
 }
 
+nlohmann::json proposalsJson(const SessionResult& r) {
+  nlohmann::json proposals = nlohmann::json::array();
+  for (const SessionResult::Proposal& p : r.proposals)
+    proposals.push_back({{"at_s", p.at_s}, {"action", p.action}, {"reason", p.reason}});
+  return proposals;
+}
+
 nlohmann::json sessionJson(const SessionResult& r) {
   return {{"success", r.success},
           {"outcome", outcomeClass(r)},
@@ -37,6 +44,7 @@ nlohmann::json sessionJson(const SessionResult& r) {
           {"failure_reason", r.failure_reason.empty() ? nullptr : nlohmann::json(r.failure_reason)},
           {"failures", r.failures},
           {"actions", actionsJson(r)},
+          {"proposals", proposalsJson(r)},
           {"num_controls", r.executed.controls.size()}};
 }
 

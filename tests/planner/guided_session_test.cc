@@ -189,6 +189,14 @@ TEST(GuidedSession, ScriptedPushThenReachSucceeds) {
   EXPECT_EQ(r.successful_actions, 1);
   EXPECT_GT(r.reach_time_s, 0.0);
   EXPECT_LE(r.guidance_time_s + r.action_planning_time_s + r.reach_time_s, r.total_time_s + 1e-9);
+  // Every proposal is recorded in order with its time (the reach may be found
+  // by a probe before the source proposes it).
+  ASSERT_GE(r.proposals.size(), 1u);
+  EXPECT_EQ(r.proposals[0].action, describe(HighLevelAction::push("blocker", 1.50, 0.15)));
+  EXPECT_LE(r.proposals.back().at_s, r.total_time_s);
+  if (r.proposals.size() > 1) {
+    EXPECT_EQ(r.proposals[1].action, describe(HighLevelAction::reach()));
+  }
   // Executing the recorded controls from the start reproduces the session's
   // end: the goal in the gripper.
   sim::World fresh(scene);

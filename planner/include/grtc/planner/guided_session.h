@@ -131,6 +131,15 @@ struct SessionResult {
   int proposed_actions = 0;         ///< push proposals (the final reach is not counted)
   int successful_actions = 0;
   std::vector<ActionRecord> actions;
+  /// Every proposal of the source in order, reaches included, with the time
+  /// into the session it was made and the source's reason
+  /// (ActionSource::lastReason): why the session did what it did.
+  struct Proposal {
+    double at_s = 0.0;
+    std::string action;  ///< describe() of the action, or "none"
+    std::string reason;
+  };
+  std::vector<Proposal> proposals;
   std::map<std::string, int> failures;  ///< "phase:reason" -> count
   int failed_executions = 0;            ///< executions that did not go as planned (stopped, goal missed)
   int reach_probes = 0;                 ///< reach probes planned (GuidedConfig::reach_probe_s)

@@ -17,6 +17,8 @@ nlohmann::json sessionJson(const SessionResult& r);
 
 /// One object per proposed action: action, success, failed_phase, reason, guidance_s, approach_s, push_s.
 nlohmann::json actionsJson(const SessionResult& r);
+/// The source's proposals with their reasons (SessionResult::proposals).
+nlohmann::json proposalsJson(const SessionResult& r);
 
 /// "  push obj_3 to (1.500, 0.120)      ok (0.3 s)" per proposed action, then the summary
 /// line "<outcome>: T s in all (guidance, actions, reach), k of n actions succeeded".
