@@ -21,6 +21,7 @@
 #include "grtc/planner/guided_session.h"
 #include "grtc/planner/scripted_source.h"
 #include "grtc/planner/straight_line_heuristic.h"
+#include "grtc/planner/tuning_options.h"
 
 namespace grtc::bench {
 namespace {
@@ -61,48 +62,6 @@ RunOutcome outcomeOf(const planner::SessionResult& r) {
 /// How a heuristic session plans the reach besides the source's "reach".
 enum class ReachBeside { kNone, kProbes, kThread };
 
-/// "grtc-heuristic-with:KEY=VALUE+KEY=VALUE": grtc-heuristic with named
-/// session or heuristic options set (variants of the defaults compared in one
-/// run). Throws InputError for an unknown key or a bad value.
-void applyOptions(const std::string& options, planner::HeuristicConfig& hc, planner::GuidedConfig& gc) {
-  size_t begin = 0;
-  while (begin <= options.size()) {
-    const size_t end = std::min(options.find('+', begin), options.size());
-    const std::string item = options.substr(begin, end - begin);
-    begin = end + 1;
-    const size_t eq = item.find('=');
-    if (eq == std::string::npos)
-      throw InputError(fmt::format("grtc-heuristic-with: '{}' is not KEY=VALUE", item));
-    const std::string key = item.substr(0, eq), text = item.substr(eq + 1);
-    double value = 0.0;
-    try {
-      size_t used = 0;
-      value = std::stod(text, &used);
-      if (used != text.size()) throw std::invalid_argument(text);
-    } catch (const std::exception&) {
-      throw InputError(fmt::format("grtc-heuristic-with: {}: '{}' is not a number", key, text));
-    }
-    if (key == "reach_probe_s") gc.reach_probe_s = value;
-    else if (key == "short_blocked_probes") gc.short_blocked_probes = value != 0;
-    else if (key == "blocked_probe_sampling_s") gc.blocked_probe_sampling_s = value;
-    else if (key == "blocked_probe_paths") gc.blocked_probe_paths = static_cast<int>(value);
-    else if (key == "reach_probe_share") gc.reach_probe_share = value;
-    else if (key == "reach_attempt_s") gc.reach_attempt_s = value;
-    else if (key == "retreat_m") gc.retreat_m = value;
-    else if (key == "retries_per_object") hc.retries_per_object = static_cast<int>(value);
-    else if (key == "remembered_lines") hc.remembered_lines = static_cast<int>(value);
-    else if (key == "via_front_lines") hc.via_front_lines = value != 0;
-    else if (key == "predict_next_line") hc.predict_next_line = value != 0;
-    else
-      throw InputError(fmt::format("grtc-heuristic-with: unknown option '{}' (reach_probe_s, short_blocked_probes, "
-                                   "blocked_probe_sampling_s, blocked_probe_paths, reach_probe_share, reach_attempt_s, "
-                                   "retreat_m, retries_per_object, remembered_lines, via_front_lines, predict_next_line)",
-                                   key));
-  }
-  planner::validate(gc);
-  planner::StraightLineHeuristic check(hc, 1);  // throws for a heuristic setting out of range
-}
-
 RunOutcome runHeuristic(planner::HeuristicVariant variant, const RunSpec& spec, ReachBeside beside) {
   auto scene = sim::Scene::loadFile(spec.scene_file);
   sim::World world(scene);
@@ -112,7 +71,7 @@ RunOutcome runHeuristic(planner::HeuristicVariant variant, const RunSpec& spec, 
   config.try_direct = variant == planner::HeuristicVariant::kImproved;
   if (beside == ReachBeside::kNone) config.reach_probe_s = 0;
   const std::string with = "grtc-heuristic-with:";
-  if (spec.approach.rfind(with, 0) == 0) applyOptions(approachArgument(spec.approach), hc, config);
+  if (spec.approach.rfind(with, 0) == 0) planner::applyTuningOptions(approachArgument(spec.approach), hc, config, "grtc-heuristic-with");
   planner::StraightLineHeuristic source(hc, spec.seed);
   planner::LocalSolver solver(scene);
   planner::ThreadedBackgroundReach thread(solver);
@@ -239,7 +198,7 @@ void registerGuidedApproaches() {
     info.check = [](const std::string& approach, const std::vector<std::string>&) {
       planner::HeuristicConfig hc;
       planner::GuidedConfig gc;
-      applyOptions(approachArgument(approach), hc, gc);
+      planner::applyTuningOptions(approachArgument(approach), hc, gc, "grtc-heuristic-with");
     };
     info.ablation = true;
     registerApproach(std::move(info));

@@ -9,6 +9,7 @@ add_library(grtc_planner
   src/actions.cc
   src/scripted_source.cc
   src/action_source_factory.cc
+  src/tuning_options.cc
   src/push_problem.cc
   src/subproblem.cc
   src/background_reach.cc

@@ -150,6 +150,10 @@ set(guide_cli $<TARGET_FILE:grtc-guide>)
 set(easy ${GRTC_SOURCE_DIR}/scenes/easy.xml)
 grtc_cli_test(guide_unknown_source --stderr "^grtc-guide: unknown action source 'oracle'" 2
   ${guide_cli} --scene ${easy} --source oracle --time-limit 5)
+grtc_cli_test(guide_with_unknown_option --stderr "^grtc-guide: --with: unknown option 'foo'" 2
+  ${guide_cli} --scene ${easy} --with foo=1 --time-limit 5)
+grtc_cli_test(guide_with_bad_value --stderr "^grtc-guide: --with: via_front_lines: 'x' is not a number" 2
+  ${guide_cli} --scene ${easy} --with remembered_lines=2+via_front_lines=x --time-limit 5)
 grtc_cli_test(guide_missing_action_file --stderr "^grtc-guide: action file /nonexistent/a.jsonl: cannot open" 2
   ${guide_cli} --scene ${easy} --source scripted:/nonexistent/a.jsonl --time-limit 5)
 grtc_cli_test(guide_malformed_action_file --stderr "^grtc-guide: action file .*actions_missing_xy.jsonl:1: field 'x'" 2

@@ -16,6 +16,7 @@
 #include "grtc/planner/guided_session.h"
 #include "grtc/planner/scripted_source.h"
 #include "grtc/planner/session_report.h"
+#include "grtc/planner/tuning_options.h"
 #include "grtc/sim/video.h"
 
 namespace {
@@ -32,6 +33,7 @@ struct Options {
   double reach_probe_s = planner::GuidedConfig{}.reach_probe_s;
   bool short_blocked_probes = planner::GuidedConfig{}.short_blocked_probes;
   double blocked_probe_sampling_s = planner::GuidedConfig{}.blocked_probe_sampling_s;
+  std::string with;  // KEY=VALUE+...: session and heuristic options by name
   bool background_reach = false;
   bool json = false;
   std::string plan_out;
@@ -113,9 +115,11 @@ int run(const Options& opt) {
   config.reach_probe_s = opt.reach_probe_s;
   config.short_blocked_probes = opt.short_blocked_probes;
   config.blocked_probe_sampling_s = opt.blocked_probe_sampling_s;
+  planner::HeuristicConfig heuristic;
+  if (!opt.with.empty()) planner::applyTuningOptions(opt.with, heuristic, config, "--with");
   if (!opt.video.empty()) sim::checkVideoOutput(opt.video);  // before the session
   auto scene = sim::Scene::loadFile(opt.scene);
-  auto source = planner::makeActionSource(opt.source, opt.seed);
+  auto source = planner::makeActionSource(opt.source, opt.seed, heuristic);
   VideoRecorder recorder(config.target_diameter_m / 2);
 
   const bool tty = isatty(fileno(stderr));
@@ -204,6 +208,9 @@ int main(int argc, char** argv) {
   app.add_option("--blocked-probe-sampling", opt.blocked_probe_sampling_s,
                  "sampling after the straight paths of a short probe, seconds")
       ->capture_default_str();
+  app.add_option("--with", opt.with,
+                 "session and heuristic options by name, KEY=VALUE+KEY=VALUE (the keys of grtc-bench's "
+                 "grtc-heuristic-with, docs/experiments.md), applied after the flags above");
   app.add_flag("--background-reach", opt.background_reach,
                "plan the reach on a thread of its own beside the actions instead of probes between them "
                "(for a spare core; timing decides which plan wins, so runs are not bit-reproducible)");

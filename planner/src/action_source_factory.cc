@@ -21,9 +21,8 @@ class NoGuidance : public ActionSource {
 
 }  // namespace
 
-std::unique_ptr<ActionSource> makeActionSource(const std::string& spec, unsigned seed) {
+std::unique_ptr<ActionSource> makeActionSource(const std::string& spec, unsigned seed, HeuristicConfig config) {
   if (spec == "heuristic" || spec == "heuristic-paper") {
-    HeuristicConfig config;
     config.variant = spec == "heuristic" ? HeuristicVariant::kImproved : HeuristicVariant::kPaper;
     return std::make_unique<StraightLineHeuristic>(config, seed);
   }
