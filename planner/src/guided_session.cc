@@ -187,7 +187,9 @@ class Session {
       return out;
     }
     const sim::Snapshot start = result_.final_state;
-    const PlanResult approach = solver_.solve(subproblem(SubproblemKind::kApproach, index, action, start, budget));
+    const double approach_budget = config_.approach_limit_s > 0 ? std::min(budget, config_.approach_limit_s) : budget;
+    const PlanResult approach =
+        solver_.solve(subproblem(SubproblemKind::kApproach, index, action, start, approach_budget));
     record.approach_s = approach.planning_time_s;
     result_.action_planning_time_s += approach.planning_time_s;
     if (!approach.success) {
@@ -196,7 +198,8 @@ class Session {
     }
     // The push starts from the approach state re-simulated, never from
     // whatever a planner's world was left holding.
-    const double push_budget = budget - approach.planning_time_s;
+    double push_budget = budget - approach.planning_time_s;
+    if (config_.push_limit_s > 0) push_budget = std::min(push_budget, config_.push_limit_s);
     if (push_budget <= 0) {
       out.failed_phase = "push", out.reason = "timeout";
       return out;
@@ -504,6 +507,9 @@ void validate(const GuidedConfig& c) {
   if (c.reach_retries < 0) throw InputError(fmt::format("reach retries must be at least 0, got {}", c.reach_retries));
   if (!(c.reach_attempt_s >= 0))
     throw InputError(fmt::format("reach attempt time must be at least 0 s, got {}", c.reach_attempt_s));
+  if (!(c.approach_limit_s >= 0) || !(c.push_limit_s >= 0))
+    throw InputError(fmt::format("approach and push limits must be at least 0 s (0: none), got {} and {}",
+                                 c.approach_limit_s, c.push_limit_s));
   if (!(c.reach_probe_s >= 0)) throw InputError(fmt::format("reach probe time must be at least 0 s, got {}", c.reach_probe_s));
   if (c.blocked_probe_paths < 0)
     throw InputError(fmt::format("blocked probe straight paths must be at least 0, got {}", c.blocked_probe_paths));

@@ -34,6 +34,8 @@ void applyTuningOptions(const std::string& options, HeuristicConfig& hc, GuidedC
     else if (key == "reach_probe_share") gc.reach_probe_share = value;
     else if (key == "reach_attempt_s") gc.reach_attempt_s = value;
     else if (key == "retreat_m") gc.retreat_m = value;
+    else if (key == "approach_limit_s") gc.approach_limit_s = value;
+    else if (key == "push_limit_s") gc.push_limit_s = value;
     else if (key == "retries_per_object") hc.retries_per_object = static_cast<int>(value);
     else if (key == "remembered_lines") hc.remembered_lines = static_cast<int>(value);
     else if (key == "via_front_lines") hc.via_front_lines = value != 0;
@@ -41,7 +43,8 @@ void applyTuningOptions(const std::string& options, HeuristicConfig& hc, GuidedC
     else
       throw InputError(fmt::format("{}: unknown option '{}' (reach_probe_s, short_blocked_probes, "
                                    "blocked_probe_sampling_s, blocked_probe_paths, reach_probe_share, reach_attempt_s, "
-                                   "retreat_m, retries_per_object, remembered_lines, via_front_lines, predict_next_line)",
+                                   "retreat_m, approach_limit_s, push_limit_s, retries_per_object, remembered_lines, via_front_lines, "
+                                   "predict_next_line)",
                                    what, key));
   }
   validate(gc);

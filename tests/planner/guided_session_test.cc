@@ -341,6 +341,54 @@ class RecordingSolver : public SubproblemSolver {
   std::vector<Subproblem> seen;
 };
 
+// Approaches planned for real, pushes recorded and not planned.
+class RealApproachSolver : public SubproblemSolver {
+ public:
+  explicit RealApproachSolver(std::shared_ptr<const sim::Scene> scene) : local(std::move(scene)) {}
+  PlanResult solve(const Subproblem& sub) override {
+    if (sub.kind != SubproblemKind::kApproach) return recording.solve(sub);
+    approach_time_limits.push_back(sub.config.time_limit_s);
+    return local.solve(sub);
+  }
+  std::vector<double> approach_time_limits;
+  LocalSolver local;
+  RecordingSolver recording;
+};
+
+TEST(GuidedSession, ApproachAndPushLimitsCapTheirPhaseWithinTPushing) {
+  auto scene = test::load(blockedSpec());
+  std::vector<double> approach_limits;
+  auto pushesSeen = [&](double approach_limit, double push_limit) {
+    GuidedConfig config = blockedConfig();
+    config.reach_probe_s = 0;
+    config.pushing_time_s = 10;
+    config.approach_limit_s = approach_limit;
+    config.push_limit_s = push_limit;
+    ScriptedSource source({HighLevelAction::push("blocker", 1.50, 0.15)}, "one push");
+    RealApproachSolver solver(scene);
+    SessionBackends backends;
+    backends.solver = &solver;
+    runGuidedSession(scene, sim::World(scene).snapshot(), source, config, {}, backends);
+    approach_limits = solver.approach_time_limits;
+    return solver.recording.seen;
+  };
+  const std::vector<Subproblem> capped = pushesSeen(0, 2.5);
+  ASSERT_EQ(capped.size(), 1u);
+  EXPECT_EQ(capped[0].kind, SubproblemKind::kPush);
+  EXPECT_EQ(capped[0].config.time_limit_s, 2.5);
+  EXPECT_EQ(approach_limits, std::vector<double>{10.0});
+  pushesSeen(4, 0);
+  EXPECT_EQ(approach_limits, std::vector<double>{4.0});
+  // Without a cap the push gets what the approach left of T_pushing.
+  const std::vector<Subproblem> uncapped = pushesSeen(0, 0);
+  ASSERT_EQ(uncapped.size(), 1u);
+  EXPECT_GT(uncapped[0].config.time_limit_s, 5.0);
+  EXPECT_LE(uncapped[0].config.time_limit_s, 10.0);
+  GuidedConfig bad = blockedConfig();
+  bad.push_limit_s = -1;
+  EXPECT_THROW(runBlocked(scene, bad), InputError);
+}
+
 TEST(GuidedSession, ShortBlockedProbesFollowTheProposal) {
   auto scene = test::load(blockedSpec());
   GuidedConfig config = blockedConfig();

@@ -31,6 +31,12 @@ class BackgroundReach;
 struct GuidedConfig {
   double overall_time_s = 300.0;   ///< T_overall: guidance + action planning + reach
   double pushing_time_s = 10.0;    ///< T_pushing: approach + push of one action
+  /// Caps within T_pushing on the approach and on the push planning of one
+  /// action (0: none, each may use what T_pushing leaves). Why: on bench_real
+  /// a push that sampling found took 0.1 to 5.5 s, a failed one used all that
+  /// was left (8 s on average); a capped failure leaves time for the next action.
+  double approach_limit_s = 0.0;
+  double push_limit_s = 0.0;
   double target_diameter_m = 0.2;  ///< d: the push target disc
   PlannerKind planner = PlannerKind::kKpiece;
   unsigned seed = 1;               ///< each planning call derives its own seed from it
