@@ -86,13 +86,13 @@ struct GuidedConfig {
   /// is planned next, from the same state). Why: on bench_real every reach a
   /// probe found but one came from its straight paths (20 of 21; 26 of 26 on
   /// bench), while the sampling after them cost most of the probes' time.
-  /// On by default: HELPER_NOTES.md (quick profile, bench_real and bench).
+  /// On by default: docs/issue12_measurements.md (quick profile, bench_real and bench).
   bool short_blocked_probes = true;
   double blocked_probe_sampling_s = 0.0;
   /// A short probe drives only the reach's first this many straight paths
   /// (reachGoal: 3 per final yaw, the yaw facing the goal first, then 0; 0:
   /// all 18). Of the 29 reaches straight paths found in the sessions measured
-  /// (HELPER_NOTES.md), every one was among the first 6.
+  /// (docs/issue12_measurements.md), every one was among the first 6.
   int blocked_probe_paths = 6;
   /// When the source reconsiders a failed reach (ActionSource::
   /// reconsidersFailedReach: the improved heuristic), its "reach" gets this

@@ -120,7 +120,7 @@ struct HeuristicConfig {
   /// back (bench_real/scene_10: obj_4 to y -0.23, +0.16, -0.23, +0.15, ...).
   /// Lines are remembered per history length, so a repeated call on the same
   /// history gives the same action. 0: no memory; 3 by measurement
-  /// (HELPER_NOTES.md).
+  /// (docs/issue12_measurements.md).
   int remembered_lines = 3;
   /// (k) Targets out of the predicted next line: after the push the robot
   /// stands at the target's approaching state (approachStates' first, moved
@@ -128,7 +128,7 @@ struct HeuristicConfig {
   /// session's retreat) along its -x, and the next line runs from there to the
   /// same grasp. Candidates whose disc meets that line are passed over, up to
   /// `max_next_line_checks` of them; when every one checked is, the best of
-  /// those is proposed. Off: no better in the measurement (HELPER_NOTES.md).
+  /// those is proposed. Off: no better in the measurement (docs/issue12_measurements.md).
   bool predict_next_line = false;
   double predicted_retreat_m = 0.15;
   int max_next_line_checks = 20;
