@@ -10,6 +10,7 @@ PACKAGES=(
   libgtest-dev libcli11-dev nlohmann-json3-dev libfmt-dev libspdlog-dev
   libcairo2-dev iproute2 libncurses-dev tmux
   libsodium-dev  # the lab key: message authentication (crypto_auth)
+  nftables  # scripts/lossy_netns.sh: random loss of UDP packets and IP fragments (the kernel has no netem)
   ompl-demos  # ompl_benchmark_statistics: tests read our OMPL benchmark logs with it
 )
 

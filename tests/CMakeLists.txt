@@ -238,6 +238,11 @@ foreach(mode session kill-worker fuzz restart bridge auth)
   set_tests_properties(system_${mode} PROPERTIES TIMEOUT 300 RESOURCE_LOCK system_cores LABELS system)
   math(EXPR system_port "${system_port} + 1")
 endforeach()
+# A session with 10 % random loss of UDP packets and IP fragments, in a network
+# namespace of its own (scripts/lossy_netns.sh; skipped without root or nft).
+add_test(NAME system_loss
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/system/loss_system_test.sh ${CMAKE_BINARY_DIR} ${GRTC_SOURCE_DIR} 7767)
+set_tests_properties(system_loss PROPERTIES TIMEOUT 60 SKIP_RETURN_CODE 77 RESOURCE_LOCK system_cores LABELS system)
 
 # The coordinator's parts and the coordinator on a MemoryBus and a FakeClock.
 grtc_test(coordinator_tests

@@ -50,6 +50,11 @@ nlohmann::json toJson(const planner::SessionResult& r, const coordinator::Coordi
             {"shelf_clearance_m", opt.config.session.margins.shelf_clearance_m},
             {"grasp_depth_margin_m", opt.config.session.margins.grasp_depth_margin_m},
             {"grasp_lateral_margin_m", opt.config.session.margins.grasp_lateral_margin_m}});
+  const coordinator::Coordinator::Resends n = c.resends();
+  j["resends"] = {{"plan_requests", n.plan_requests},
+                  {"exec_requests", n.exec_requests},
+                  {"cancels", n.cancels},
+                  {"total", n.total()}};
   return j;
 }
 

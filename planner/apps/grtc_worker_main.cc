@@ -24,7 +24,7 @@ struct Options {
   std::string key_file;
   std::string id;
   double heartbeat_hz = 4.0;
-  double scene_wait_s = 5.0;
+  double scene_wait_s = 10.0;
 };
 
 int run(const Options& opt) {

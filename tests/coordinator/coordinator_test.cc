@@ -13,6 +13,7 @@
 #include <filesystem>
 #include <fstream>
 #include <functional>
+#include <map>
 #include <sstream>
 
 #include "coordinator/test_messages.h"
@@ -228,7 +229,7 @@ TEST_F(CoordinatorTest, AReachPlannedOnAWorkerAndExecuted) {
 }
 
 // The first request is lost on the way; the worker's heartbeats do not
-// acknowledge it, so it goes again after resend_after_s (1 s), same id.
+// acknowledge it, so it goes again after resend_after_s (0.5 s), same id.
 TEST_F(CoordinatorTest, ALostRequestIsSentAgain) {
   std::atomic<int> dropped{0};
   raw_->setDropFilter([&](const std::string& channel) { return channel == ch::kPlanRequest && dropped++ == 0; });
@@ -354,6 +355,101 @@ TEST_F(CoordinatorTest, AnOperatorWhoNeverActsEndsTheSessionAtTOverallOfTheClock
   EXPECT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - real_start).count(), 5.0);
   EXPECT_FALSE(coordinator_->result().success);
   EXPECT_TRUE(requests_.empty()) << "planned without an action";
+}
+
+}  // namespace
+}  // namespace grtc::coordinator
+
+namespace grtc::coordinator {
+namespace {
+
+// Loss (issue 14 §2): the executor's RUNNING arrives, its DONE is lost. Once
+// the executor has been silent (it reports a running execution at least once
+// a second) the coordinator sends the request again; the executor answers
+// with the final status it remembers; the session succeeds on one execution.
+TEST_F(CoordinatorTest, ALostFinalStatusIsAskedForAgain) {
+  start(config());
+  publishSystem();
+  ASSERT_TRUE(pumpUntil([&] { return !requests_.empty(); }));
+  answer(requests_[0]);
+  ASSERT_TRUE(pumpUntil([&] { return !execs_.empty(); }));
+  grtc_msgs::exec_status_t running = test::execStatus(kSession, execs_[0].exec_id, exec_status_t::STATE_RUNNING, 1);
+  system_.publish(ch::kExecStatus, running);
+  pump();
+  std::atomic<bool> lose{true};
+  raw_->setDropFilter([&](const std::string& channel) { return channel == ch::kExecStatus && lose.exchange(false); });
+  execute(execs_[0]);  // its DONE is lost; state 2 arrives
+  pump();
+  ASSERT_FALSE(lose.load());
+  ASSERT_TRUE(advanceUntil([&] { return execs_.size() >= 2; }, 0.25, 12)) << "not asked again within 3 s";
+  EXPECT_EQ(execs_[1].exec_id, execs_[0].exec_id) << "the same execution, not a new one";
+  grtc_msgs::exec_status_t done = test::execStatus(kSession, execs_[1].exec_id, exec_status_t::STATE_DONE, 2);
+  system_.publish(ch::kExecStatus, done);  // the executor's remembered final status
+  ASSERT_TRUE(pumpUntil([&] { return ended(); }));
+  EXPECT_TRUE(coordinator_->result().success) << coordinator_->result().failure_reason;
+  EXPECT_GE(coordinator_->resends().exec_requests, 1);
+}
+
+// Duplication and reordering (issue 14 §2): every datagram on the bus arrives
+// twice and every third one is held back behind the next two. The test plays
+// a worker and a state server that answer repeats with what they answered
+// before and execute each exec id once: the session succeeds with one
+// execution, from the state it was planned from.
+TEST_F(CoordinatorTest, DuplicatedAndReorderedDeliveryExecutesOnceFromTheCurrentState) {
+  int n = 0;
+  raw_->setFaults([&](const std::string&) {
+    msg::MemoryBus::Fault f;
+    f.copies = 2;
+    if (++n % 3 == 0) f.delay = 2;
+    return f;
+  });
+  start(config());
+  std::map<std::string, grtc_msgs::plan_result_t> answered;
+  std::map<std::string, int> executed;
+  int64_t state_id = 1;
+  sim::Snapshot state = start_;
+  size_t requests_seen = 0, execs_seen = 0;
+  bool done = false;
+  for (int i = 0; i < 200 && !done; ++i) {
+    clock_.advanceSeconds(0.1);
+    grtc_msgs::scene_t s{};
+    s.scene_id = scene_id_;
+    s.name = "easy";
+    s.mjcf = mjcf_;
+    if (i % 10 == 0) system_.publish(ch::kScene, s);
+    publishWorld(state_id, state);  // periodic, as the state server does
+    heartbeat();
+    for (; requests_seen < requests_.size(); ++requests_seen) {
+      const grtc_msgs::plan_request_t& req = requests_[requests_seen];
+      auto it = answered.find(req.request_id);
+      if (it == answered.end()) {
+        const planner::PlanResult r = planner::solveSubproblem(scene_, msg::subproblemOf(req, *scene_));
+        ASSERT_TRUE(r.success) << r.failure_reason;
+        final_state_ = r.resim.final_state;
+        it = answered.emplace(req.request_id, msg::resultMessageFor(r, req, kWorker)).first;
+      }
+      grtc_msgs::plan_result_t again = it->second;
+      system_.publish(ch::kPlanResult, again);
+    }
+    for (; execs_seen < execs_.size(); ++execs_seen) {
+      const grtc_msgs::exec_request_t& req = execs_[execs_seen];
+      if (executed[req.exec_id]++ == 0) {
+        ASSERT_EQ(req.start_state_id, state_id) << "executed from a state the server is not in";
+        state_id = 2;
+        state = final_state_;
+        publishWorld(state_id, state);
+      }
+      grtc_msgs::exec_status_t st = test::execStatus(kSession, req.exec_id, exec_status_t::STATE_DONE, 2);
+      system_.publish(ch::kExecStatus, st);
+    }
+    done = pumpUntil([&] { return ended(); }, 0.01);
+  }
+  raw_->releaseHeld();
+  ASSERT_TRUE(done) << "the session did not end";
+  EXPECT_TRUE(coordinator_->result().success) << coordinator_->result().failure_reason;
+  ASSERT_EQ(executed.size(), 1u) << "one execution";
+  EXPECT_EQ(executed.begin()->first, "s-test/e1");
+  EXPECT_GT(coordinator_bus_.counts()[ch::kWorldState].duplicate, 0) << coordinator_bus_.countsSummary();
 }
 
 }  // namespace

@@ -55,14 +55,14 @@ TEST_F(RemoteExecutionTest, ResentWhileTheExecutorSaysNothingThenTimesOut) {
 
 TEST_F(RemoteExecutionTest, RunningIsAnAcknowledgementDoneWaitsForTheStateAfterIt) {
   RemoteExecution& e = send();
-  e.onStatus(execStatus(kSession, kExec, exec_status_t::STATE_RUNNING));
-  e.onStatus(execStatus("other-session", kExec, exec_status_t::STATE_REFUSED, 0, "stale_start"));
-  e.onStatus(execStatus(kSession, "s-1/e0", exec_status_t::STATE_REFUSED, 0, "stale_start"));
-  clock.advanceSeconds(2.0);
+  e.onStatus(execStatus(kSession, kExec, exec_status_t::STATE_RUNNING), clock.now());
+  e.onStatus(execStatus("other-session", kExec, exec_status_t::STATE_REFUSED, 0, "stale_start"), clock.now());
+  e.onStatus(execStatus(kSession, "s-1/e0", exec_status_t::STATE_REFUSED, 0, "stale_start"), clock.now());
+  clock.advanceSeconds(1.5);
   ExecStep s = e.step(clock.now(), world);
   EXPECT_FALSE(s.resend.has_value()) << "acknowledged";
   EXPECT_FALSE(s.outcome.has_value());
-  e.onStatus(execStatus(kSession, kExec, exec_status_t::STATE_DONE, /*result_state_id=*/2));
+  e.onStatus(execStatus(kSession, kExec, exec_status_t::STATE_DONE, /*result_state_id=*/2), clock.now());
   EXPECT_FALSE(e.step(clock.now(), world).outcome.has_value()) << "state 2 has not arrived";
   world = WorldAt{2, predicted};
   s = e.step(clock.now(), world);
@@ -73,7 +73,7 @@ TEST_F(RemoteExecutionTest, RunningIsAnAcknowledgementDoneWaitsForTheStateAfterI
 
 TEST_F(RemoteExecutionTest, FailedCarriesTheStateItLeftTheWorldIn) {
   RemoteExecution& e = send();
-  e.onStatus(execStatus(kSession, kExec, exec_status_t::STATE_FAILED, 2, "robot_touches_shelf"));
+  e.onStatus(execStatus(kSession, kExec, exec_status_t::STATE_FAILED, 2, "robot_touches_shelf"), clock.now());
   world = WorldAt{2, sim::Snapshot(6, 0.125)};
   const ExecStep s = e.step(clock.now(), world);
   ASSERT_TRUE(s.outcome.has_value());
@@ -84,7 +84,7 @@ TEST_F(RemoteExecutionTest, FailedCarriesTheStateItLeftTheWorldIn) {
 
 TEST_F(RemoteExecutionTest, NoStateAfterTheExecutionWithinTheTimeout) {
   RemoteExecution& e = send(/*timeout_s=*/3.0);
-  e.onStatus(execStatus(kSession, kExec, exec_status_t::STATE_DONE, 2));
+  e.onStatus(execStatus(kSession, kExec, exec_status_t::STATE_DONE, 2), clock.now());
   clock.advanceSeconds(3.01);
   const ExecStep s = e.step(clock.now(), world);
   ASSERT_TRUE(s.outcome.has_value());
@@ -93,11 +93,49 @@ TEST_F(RemoteExecutionTest, NoStateAfterTheExecutionWithinTheTimeout) {
 
 TEST_F(RemoteExecutionTest, Refused) {
   RemoteExecution& e = send();
-  e.onStatus(execStatus(kSession, kExec, exec_status_t::STATE_REFUSED, 0, "stale_start"));
+  e.onStatus(execStatus(kSession, kExec, exec_status_t::STATE_REFUSED, 0, "stale_start"), clock.now());
   const ExecStep s = e.step(clock.now(), world);
   ASSERT_TRUE(s.outcome.has_value());
   EXPECT_EQ(s.outcome->reason, "refused:stale_start");
   EXPECT_TRUE(s.outcome->state.empty());
+}
+
+// Loss (issue 14 §2): the final status is lost. The executor reports a
+// running execution at least once a second; silent longer, the request goes
+// again and the executor answers with the remembered final status.
+TEST_F(RemoteExecutionTest, ARunningExecutionWhoseEndIsLostIsAskedAgain) {
+  RemoteExecution& e = send();
+  e.onStatus(execStatus(kSession, kExec, exec_status_t::STATE_RUNNING), clock.now());
+  clock.advanceSeconds(1.0);
+  e.onStatus(execStatus(kSession, kExec, exec_status_t::STATE_RUNNING), clock.now());
+  clock.advanceSeconds(1.9);
+  EXPECT_FALSE(e.step(clock.now(), world).resend.has_value()) << "heard 1.9 s ago";
+  clock.advanceSeconds(0.2);  // silent for 2.1 s: the DONE was lost
+  ExecStep s = e.step(clock.now(), world);
+  ASSERT_TRUE(s.resend.has_value());
+  EXPECT_EQ(s.resend->exec_id, kExec);
+  EXPECT_EQ(e.resends(), 1);
+  clock.advanceSeconds(1.0);
+  EXPECT_FALSE(e.step(clock.now(), world).resend.has_value()) << "one resend per silence";
+  e.onStatus(execStatus(kSession, kExec, exec_status_t::STATE_DONE, 2), clock.now());  // the remembered end
+  world = WorldAt{2, predicted};
+  s = e.step(clock.now(), world);
+  ASSERT_TRUE(s.outcome.has_value());
+  EXPECT_TRUE(s.outcome->ok);
+  EXPECT_EQ(e.resends(), 1);
+}
+
+// Reordering: a RUNNING copy arriving after the final status does not undo it.
+TEST_F(RemoteExecutionTest, ALateRunningCopyNeverUndoesTheEnd) {
+  RemoteExecution& e = send();
+  e.onStatus(execStatus(kSession, kExec, exec_status_t::STATE_FAILED, 2, "robot_touches_shelf"), clock.now());
+  e.onStatus(execStatus(kSession, kExec, exec_status_t::STATE_RUNNING), clock.now());
+  clock.advanceSeconds(5.0);
+  world = WorldAt{2, predicted};
+  const ExecStep s = e.step(clock.now(), world);
+  EXPECT_FALSE(s.resend.has_value());
+  ASSERT_TRUE(s.outcome.has_value());
+  EXPECT_EQ(s.outcome->reason, "robot_touches_shelf");
 }
 
 TEST(ExecutionTimeout, GenerousForRealTimeExecutors) { EXPECT_EQ(executionTimeout(5.0), 40.0); }

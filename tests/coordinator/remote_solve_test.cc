@@ -99,6 +99,68 @@ TEST_F(RemoteSolveTest, ARequestTheWorkerNeverAcknowledgedIsSentAgain) {
   EXPECT_TRUE(s.step(clock.now()).publish.empty());
 }
 
+// Loss (issue 14 §2): the worker planned the request (its heartbeat said so)
+// and is idle again, but its result was lost. The request goes again (the
+// worker answers a repeat with the result it remembers) and the resent result
+// wins; counted as a resend.
+TEST_F(RemoteSolveTest, ALostResultIsAskedForAgain) {
+  beat("worker-a");
+  RemoteSolve& s = solver(1, false, /*resend_after_s=*/0.5);
+  s.start(sub, "scene-1", 3, clock.now());
+  const std::vector<plan_request_t> first = requestsIn(s.step(clock.now()));
+  ASSERT_EQ(first.size(), 1u);
+  clock.advanceSeconds(0.1);
+  beat("worker-a", true, first[0].request_id);  // acknowledged: planning
+  EXPECT_TRUE(s.step(clock.now()).publish.empty());
+  clock.advanceSeconds(0.6);
+  beat("worker-a");  // idle: it answered, the answer did not arrive
+  const std::vector<plan_request_t> again = requestsIn(s.step(clock.now()));
+  ASSERT_EQ(again.size(), 1u);
+  EXPECT_EQ(again[0].request_id, first[0].request_id);
+  EXPECT_EQ(s.resends(), 1);
+  s.onResult(test::result(kSession, first[0].request_id, "worker-a", true));
+  const SolveStep won = s.step(clock.now());
+  ASSERT_TRUE(won.outcome.has_value());
+  EXPECT_TRUE(won.outcome->success);
+}
+
+// A cancel that does not reach the worker: while its heartbeat still says it
+// plans the cancelled request, the cancel goes again (at most once a second,
+// WorkerRegistry::kMaxCancelResends times).
+TEST_F(RemoteSolveTest, ALostCancelIsSentAgainWhileTheWorkerStillPlans) {
+  beat("worker-a");
+  beat("worker-b");
+  RemoteSolve& s = solver(/*race=*/2);
+  s.start(sub, "scene-1", 3, clock.now());
+  const std::vector<plan_request_t> sent = requestsIn(s.step(clock.now()));
+  ASSERT_EQ(sent.size(), 2u);
+  beat("worker-a", true, sent[0].request_id);
+  beat("worker-b", true, sent[1].request_id);
+  s.onResult(test::result(kSession, sent[0].request_id, sent[0].worker_id, true));
+  const SolveStep won = s.step(clock.now());
+  ASSERT_TRUE(won.outcome.has_value());
+  const std::vector<plan_cancel_t> cancels = cancelsIn(won);
+  ASSERT_EQ(cancels.size(), 1u);
+  EXPECT_EQ(cancels[0].request_id, sent[1].request_id);
+  // Lost: the loser keeps planning it.
+  const auto loser = heartbeat(sent[1].worker_id, true, sent[1].request_id, kSession);
+  clock.advanceSeconds(0.5);
+  EXPECT_FALSE(workers.onHeartbeat(loser, clock.now()).has_value()) << "too soon";
+  clock.advanceSeconds(0.6);
+  const std::optional<plan_cancel_t> again = workers.onHeartbeat(loser, clock.now());
+  ASSERT_TRUE(again.has_value());
+  EXPECT_EQ(again->request_id, sent[1].request_id);
+  EXPECT_EQ(again->worker_id, sent[1].worker_id);
+  EXPECT_FALSE(workers.onHeartbeat(loser, clock.now()).has_value()) << "once a second";
+  for (int i = 0; i < 10; ++i) {
+    clock.advanceSeconds(1.1);
+    (void)workers.onHeartbeat(loser, clock.now());
+  }
+  EXPECT_EQ(workers.cancelsResent(), WorkerRegistry::kMaxCancelResends) << "bounded";
+  // The winner, idle or busy with something else, is never cancelled.
+  EXPECT_FALSE(workers.onHeartbeat(heartbeat(sent[0].worker_id, true, "s-1/a1/push/9", kSession), clock.now()));
+}
+
 TEST_F(RemoteSolveTest, ADeadWorkersSeedGoesToAnotherWorkerWithWhatIsLeftOfTheBudget) {
   beat("worker-a");
   RemoteSolve& s = solver();

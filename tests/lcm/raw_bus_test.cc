@@ -86,6 +86,33 @@ TEST(MemoryBus, DropFilterLosesDatagrams) {
   EXPECT_EQ(calls, 5);
 }
 
+// The faults of a real network, deterministically (issue 14 §2).
+TEST(MemoryBus, FaultsDuplicateAndReorderDatagrams) {
+  MemoryBus bus;
+  std::vector<std::string> seen;
+  const Subscription s = bus.subscribe(".*", [&](const RawMessage& m) { seen.push_back(text(m)); });
+  bus.setFaults([](const std::string& channel) {
+    MemoryBus::Fault f;
+    if (channel == "DUP") f.copies = 2;
+    if (channel == "LATE") f.delay = 2;  // after the next two datagrams
+    if (channel == "LOST") f.drop = true;
+    return f;
+  });
+  send(bus, "LATE", "late");
+  send(bus, "DUP", "twice");
+  send(bus, "LOST", "lost");
+  send(bus, "X", "a");
+  EXPECT_EQ(bus.held(), 0u);
+  send(bus, "LATE", "still held");
+  EXPECT_EQ(bus.held(), 1u);
+  bus.handleAll();
+  EXPECT_EQ(seen, (std::vector<std::string>{"twice", "twice", "a", "late"}));
+  bus.releaseHeld();
+  EXPECT_EQ(bus.held(), 0u);
+  bus.handleAll();
+  EXPECT_EQ(seen.back(), "still held");
+}
+
 TEST(MemoryBus, HandlerExceptionLeavesHandleAndTheBusGoesOn) {
   MemoryBus bus;
   std::vector<std::string> seen;

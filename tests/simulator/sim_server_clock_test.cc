@@ -171,5 +171,91 @@ TEST_F(SimServerClockTest, ASlowControlStillShowsTheExecutionAliveOnceASecond) {
   EXPECT_EQ(server_->stats().repeated, 2);
 }
 
+// Duplication and reordering (issue 14 §2): the first copy of a request is
+// held back behind its resend and arrives last, every request is delivered
+// twice. The bus drops the copies and the late original (not newer than what
+// it took from that sender); the plan runs once; a later resend (the
+// coordinator missed the end) is answered with the remembered final status.
+TEST_F(SimServerClockTest, DuplicatedAndReorderedExecRequestsExecuteOnce) {
+  SimServerConfig c;
+  c.state_rate_hz = 0;
+  c.scene_period_s = 0;
+  startServer(c);
+  turn();
+  int requests = 0;
+  raw_->setFaults([&](const std::string& channel) {
+    msg::MemoryBus::Fault f;
+    if (channel != msg::channel::kExecRequest) return f;
+    f.copies = 2;
+    if (requests++ == 0) f.delay = 3;  // the original: behind its resend
+    return f;
+  });
+  planner::Plan plan;
+  plan.controls = {{0.05, 0.0, 0.0}, {0.0, 0.05, 0.0}};
+  plan.durations_s = {0.2, 0.2};
+  send("e1", plan);  // held back
+  send("e1", plan);  // the resend: runs
+  turn();
+  for (int i = 0; i < 5 && server_->executing(); ++i) advance(0.1);
+  ASSERT_FALSE(server_->executing());
+  raw_->releaseHeld();
+  turn();
+  EXPECT_EQ(server_->stats().executed, 1);
+  EXPECT_EQ(server_->stateId(), 2) << "one execution: one new state";
+  EXPECT_GE(server_bus_->counts()[msg::channel::kExecRequest].duplicate, 2) << server_bus_->countsSummary();
+  ASSERT_FALSE(statuses_.empty());
+  EXPECT_EQ(statuses_.back().state, exec_status_t::STATE_DONE);
+  // Sent again later (new sequence number): the final status again, nothing runs.
+  raw_->setFaults({});
+  exec_request_t again{};
+  again.session_id = "session-1";
+  again.exec_id = "e1";
+  again.label = "e1";
+  again.start_state_id = 1;
+  msg::putPlan(plan, again);
+  client_->publish(msg::channel::kExecRequest, again);
+  const size_t before = statuses_.size();
+  turn();
+  ASSERT_EQ(statuses_.size(), before + 1);
+  EXPECT_EQ(statuses_.back().state, exec_status_t::STATE_DONE);
+  EXPECT_EQ(statuses_.back().result_state_id, 2);
+  EXPECT_EQ(server_->stats().executed, 1);
+  EXPECT_EQ(server_->stats().repeated, 1);
+  for (const auto& st : statuses_) EXPECT_NE(st.state, exec_status_t::STATE_REFUSED) << st.reason;
+}
+
+// A request planned from a state that is no longer current (it comes after a
+// newer execution, as a late resend does) is refused: nothing runs from a
+// stale state.
+TEST_F(SimServerClockTest, ARequestFromAStateNoLongerCurrentNeverExecutes) {
+  SimServerConfig c;
+  c.state_rate_hz = 0;
+  c.scene_period_s = 0;
+  startServer(c);
+  turn();
+  planner::Plan plan;
+  plan.controls = {{0.05, 0.0, 0.0}};
+  plan.durations_s = {0.2};
+  send("new", plan);  // from state 1
+  turn();
+  for (int i = 0; i < 5 && server_->executing(); ++i) advance(0.1);
+  ASSERT_EQ(server_->stateId(), 2);
+  exec_request_t old{};
+  old.session_id = "session-1";
+  old.exec_id = "old";
+  old.label = "old";
+  old.start_state_id = 1;  // planned before "new" ran
+  msg::putPlan(plan, old);
+  client_->publish(msg::channel::kExecRequest, old);
+  turn();
+  advance(0.5);
+  EXPECT_EQ(server_->stats().executed, 1);
+  EXPECT_EQ(server_->stateId(), 2);
+  ASSERT_FALSE(statuses_.empty());
+  EXPECT_EQ(statuses_.back().exec_id, "old");
+  EXPECT_EQ(statuses_.back().state, exec_status_t::STATE_REFUSED);
+  EXPECT_EQ(statuses_.back().reason, "stale_start");
+}
+
 }  // namespace
 }  // namespace grtc

@@ -40,6 +40,10 @@ std::string Bus::outsideWindow(int64_t utime) const {
 
 bool Bus::publishRaw(const std::string& channel, const void* data, size_t size) {
   firstUse();
+  {
+    std::lock_guard<std::mutex> lock(counts_mutex_);
+    ++countsOfLocked(channel).published;
+  }
   if (!raw_->publish(channel, data, size)) {
     spdlog::warn("{}: the bus refused to publish {} bytes on {}", sender_id_, size, channel);
     return false;
@@ -123,9 +127,10 @@ std::string Bus::countsSummary() const {
     add(c.duplicate, "duplicate");
     add(c.rejected, "rejected");
     add(c.unauthenticated, "unauthenticated");
+    add(c.published, "published");
     if (!line.empty()) out += fmt::format("{}{}: {}", out.empty() ? "" : "; ", channel, line);
   }
-  return out.empty() ? "nothing received" : out;
+  return out.empty() ? "nothing received or sent" : out;
 }
 
 }  // namespace grtc::msg

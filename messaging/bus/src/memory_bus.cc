@@ -1,5 +1,6 @@
 #include "grtc/messaging/memory_bus.h"
 
+#include <algorithm>
 #include <chrono>
 
 namespace grtc::msg {
@@ -8,8 +9,26 @@ bool MemoryBus::publish(const std::string& channel, const void* data, size_t siz
   {
     std::lock_guard<std::mutex> lock(mutex_);
     if (drop_ && drop_(channel)) return true;  // lost on the way, as a datagram is
+    const Fault fault = faults_ ? faults_(channel) : Fault{};
+    if (fault.drop) return true;
     const auto* bytes = static_cast<const uint8_t*>(data);
-    queue_.push_back({channel, std::vector<uint8_t>(bytes, bytes + size)});
+    const Datagram d{channel, std::vector<uint8_t>(bytes, bytes + size)};
+    // Those held back count this one; the ones it completes follow it.
+    std::deque<Datagram> due;
+    for (auto it = held_.begin(); it != held_.end();)
+      if (--it->first <= 0) {
+        due.push_back(std::move(it->second));
+        it = held_.erase(it);
+      } else {
+        ++it;
+      }
+    for (int k = 0; k < std::max(fault.copies, 1); ++k) {
+      if (fault.delay > 0)
+        held_.emplace_back(fault.delay, d);
+      else
+        queue_.push_back(d);
+    }
+    for (Datagram& x : due) queue_.push_back(std::move(x));
   }
   arrived_.notify_all();
   return true;
@@ -51,6 +70,20 @@ int MemoryBus::handleAll(int max) {
   int n = 0;
   while (n < max && handle(0) > 0) ++n;
   return n;
+}
+
+void MemoryBus::releaseHeld() {
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    for (auto& [n, d] : held_) queue_.push_back(std::move(d));
+    held_.clear();
+  }
+  arrived_.notify_all();
+}
+
+size_t MemoryBus::held() const {
+  std::lock_guard<std::mutex> lock(mutex_);
+  return held_.size();
 }
 
 size_t MemoryBus::queued() const {

@@ -120,6 +120,7 @@ struct Coordinator::Impl {
   void onProgress(const planner::SessionProgress& p);
   void giveUpWaiting(Clock::time_point now);
   void publishStatus();
+  Coordinator::Resends resends() const;
 
   /// Every wait of the session's parts looks again (the clock moved, a stop).
   void wakeAll() {
@@ -221,6 +222,18 @@ void Coordinator::Impl::runSession(std::shared_ptr<const sim::Scene> scene, sim:
   const bool success = r.success;
   record.finish(std::move(r), success ? kExitOk : internal_error.empty() ? kExitNoSolution : error_exit);
   publishStatus();
+  const Coordinator::Resends n = resends();
+  spdlog::info("{}: re-sent {} plan request(s), {} exec request(s), {} cancel(s)", session_id, n.plan_requests,
+               n.exec_requests, n.cancels);
+}
+
+Coordinator::Resends Coordinator::Impl::resends() const {
+  Coordinator::Resends n;
+  if (solver) n.plan_requests += solver->resends();
+  if (beside_solver) n.plan_requests += beside_solver->resends();
+  if (executor) n.exec_requests = executor->resends();
+  n.cancels = workers.cancelsResent();
+  return n;
 }
 
 void Coordinator::Impl::onProgress(const planner::SessionProgress& p) {
@@ -336,5 +349,6 @@ const std::string& Coordinator::logPath() const { return impl_->log->path(); }
 std::shared_ptr<const sim::Scene> Coordinator::scene() const { return impl_->system.scene(); }
 sim::Snapshot Coordinator::startState() const { return impl_->record.startState(); }
 planner::SessionResult Coordinator::result() const { return impl_->record.result(); }
+Coordinator::Resends Coordinator::resends() const { return impl_->resends(); }
 
 }  // namespace grtc::coordinator

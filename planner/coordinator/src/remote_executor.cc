@@ -31,9 +31,15 @@ RemoteExecution::RemoteExecution(grtc_msgs::exec_request_t request, sim::Snapsho
       last_sent_(now),
       verbose_(verbose) {}
 
-void RemoteExecution::onStatus(const exec_status_t& m) {
-  if (m.session_id == request_.session_id && m.exec_id == request_.exec_id) status_ = m;
+void RemoteExecution::onStatus(const exec_status_t& m, Clock::time_point now) {
+  if (m.session_id != request_.session_id || m.exec_id != request_.exec_id) return;
+  last_heard_ = now;
+  const bool final_known = status_ && status_->state != exec_status_t::STATE_RUNNING;
+  if (final_known && m.state == exec_status_t::STATE_RUNNING) return;  // a late copy: the end is known
+  status_ = m;
 }
+
+double RemoteExecution::runningSilenceS() const { return std::max(2.0 * resend_after_s_, 1.5); }
 
 ExecStep RemoteExecution::step(Clock::time_point now, const std::optional<WorldAt>& world) {
   ExecStep out;
@@ -63,10 +69,17 @@ ExecStep RemoteExecution::step(Clock::time_point now, const std::optional<WorldA
   }
   if (late) {
     out.outcome = planner::ExecutionOutcome{false, "timeout", {}};
-  } else if (!status_) {
-    if (secondsBetween(last_sent_, now) > resend_after_s_) {
+  } else if (!status_ || status_->state == exec_status_t::STATE_RUNNING) {
+    // No answer: the request was lost. Running but silent: its end was lost.
+    const bool due = !status_ ? secondsBetween(last_sent_, now) > resend_after_s_
+                              : secondsBetween(std::max(last_sent_, *last_heard_), now) > runningSilenceS();
+    if (due) {
       last_sent_ = now;
-      out.resend = request_;  // idempotent by exec_id
+      ++resends_;
+      if (verbose_)
+        spdlog::info("{}: {}: exec request sent again (#{})", request_.exec_id,
+                     status_ ? "the executor has been silent" : "no answer", resends_);
+      out.resend = request_;  // idempotent by exec_id: the executor answers with its status
     }
   } else if (status_->state == exec_status_t::STATE_REFUSED) {
     out.outcome = planner::ExecutionOutcome{false, "refused:" + status_->reason, {}};
@@ -89,9 +102,13 @@ planner::ExecutionOutcome RemoteExecutor::execute(const sim::Snapshot& start, co
   }
   const std::optional<WorldAt> world = system_.world();
   if (!world) return {false, "no_world_state", {}};
-  if (world->snapshot != start)
-    spdlog::warn("{}: executing '{}' from a state that differs from the server's state {}", settings_.session_id,
-                 label, world->state_id);
+  if (world->snapshot != start) {
+    // Planned from a state the server is not in (a late or reordered world
+    // state): nothing runs from it.
+    spdlog::warn("{}: not executing '{}': planned from a state that is not the server's state {}",
+                 settings_.session_id, label, world->state_id);
+    return {false, "stale_start", world->snapshot};
+  }
   grtc_msgs::exec_request_t request{};
   request.session_id = settings_.session_id;
   request.label = label;
@@ -128,6 +145,7 @@ planner::ExecutionOutcome RemoteExecutor::waitForPending() {
       outcome = std::move(step.outcome);
     }
     if (outcome) {
+      resends_ += pending_->resends();
       pending_.reset();
       return *outcome;
     }
@@ -138,9 +156,14 @@ planner::ExecutionOutcome RemoteExecutor::waitForPending() {
 void RemoteExecutor::onStatus(const exec_status_t& m) {
   {
     std::lock_guard<std::mutex> lock(mutex_);
-    if (pending_) pending_->onStatus(m);
+    if (pending_) pending_->onStatus(m, clock_.now());
   }
   changed_.notify_all();
+}
+
+long long RemoteExecutor::resends() const {
+  std::lock_guard<std::mutex> lock(mutex_);
+  return resends_ + (pending_ ? pending_->resends() : 0);
 }
 
 void RemoteExecutor::wake() {

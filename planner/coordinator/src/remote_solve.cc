@@ -124,7 +124,7 @@ bool RemoteSolve::takeResults(SolveStep& out, Clock::time_point now) {
     o.planning_time_s = secondsBetween(t0_, now);
     if (!settings_.beside) workers_.setPreviousSubproblemWorkers(used_);
     for (Attempt& other : attempts_)
-      if (!other.done) cancel(out, other, "race won by " + a.worker);
+      if (!other.done) cancel(out, other, "race won by " + a.worker, now);
     out.outcome = std::move(o);
     active_ = false;
     return true;
@@ -141,6 +141,8 @@ void RemoteSolve::watchWorkers(SolveStep& out, Clock::time_point now) {
       const bool acknowledged = w->request_id == a.request.request_id;
       if (!acknowledged && secondsBetween(a.last_sent, now) > settings_.resend_after_s && w->last_seen > a.last_sent) {
         a.last_sent = now;
+        ++resends_;
+        note(fmt::format("{} -> {}: not acknowledged, sent again", a.request.request_id, a.worker));
         publishRequest(out, a.request);
       }
       continue;
@@ -187,7 +189,7 @@ void RemoteSolve::publishRequest(SolveStep& out, const grtc_msgs::plan_request_t
     out.publish.push_back({ch::kPlanRequestMargined, msg::marginedRequestFor(request, margins)});
 }
 
-void RemoteSolve::cancel(SolveStep& out, Attempt& a, const std::string& why) {
+void RemoteSolve::cancel(SolveStep& out, Attempt& a, const std::string& why, Clock::time_point now) {
   a.done = true;
   workers_.release(a.worker);
   grtc_msgs::plan_cancel_t c{};
@@ -195,12 +197,13 @@ void RemoteSolve::cancel(SolveStep& out, Attempt& a, const std::string& why) {
   c.request_id = a.request.request_id;
   c.worker_id = a.worker;
   c.reason = why;
+  workers_.cancelSent(c, now);
   out.publish.push_back({ch::kPlanCancel, c});
 }
 
 void RemoteSolve::finish(SolveStep& out, const std::string& why, Clock::time_point now) {
   for (Attempt& a : attempts_)
-    if (!a.done) cancel(out, a, why);
+    if (!a.done) cancel(out, a, why, now);
   SolveOutcome o;
   o.failure_reason = why;
   o.planning_time_s = secondsBetween(t0_, now);

@@ -101,6 +101,11 @@ void RemoteSolver::onOperatorCancel() {
   changed_.notify_all();
 }
 
+long long RemoteSolver::resends() const {
+  std::lock_guard<std::mutex> lock(mutex_);
+  return machine_.resends();
+}
+
 void RemoteSolver::wake() {
   // Taking the lock orders the notification after a solve that is about to
   // wait: it cannot be missed between its step and its wait.

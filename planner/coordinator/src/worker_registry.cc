@@ -27,11 +27,22 @@ std::optional<grtc_msgs::plan_cancel_t> WorkerRegistry::onHeartbeat(const grtc_m
   w.host = m.host;
   w.pid = m.pid;
   if (is_new && verbose_) spdlog::info("worker {} (host {}, pid {}) is up", m.worker_id, m.host, m.pid);
+  if (!m.busy) return std::nullopt;
+  if (const auto it = cancelled_.find(m.request_id); it != cancelled_.end()) {
+    // Cancelled, yet still planned by its own account: the cancel was lost.
+    Cancelled& c = it->second;
+    if (c.cancel.worker_id != m.worker_id || c.resends >= kMaxCancelResends ||
+        secondsBetween(c.last_sent, now) < kCancelResendS)
+      return std::nullopt;
+    c.last_sent = now;
+    ++c.resends;
+    ++cancels_resent_;
+    if (verbose_) spdlog::info("cancel of {} sent to {} again (#{})", m.request_id, m.worker_id, c.resends);
+    return c.cancel;
+  }
   // One coordinator per bus: work left over from an earlier session (a
   // restarted coordinator) is cancelled so the worker is free again.
-  if (!started_ || !m.busy || m.session_id == session_id_ || foreign_cancelled_.count(m.request_id))
-    return std::nullopt;
-  foreign_cancelled_.insert(m.request_id);
+  if (!started_ || m.session_id == session_id_) return std::nullopt;
   if (verbose_)
     spdlog::info("cancelling {} on {}: left over from session {}", m.request_id, m.worker_id, m.session_id);
   grtc_msgs::plan_cancel_t c{};
@@ -39,7 +50,27 @@ std::optional<grtc_msgs::plan_cancel_t> WorkerRegistry::onHeartbeat(const grtc_m
   c.request_id = m.request_id;
   c.worker_id = m.worker_id;
   c.reason = "superseded by session " + session_id_;
+  rememberCancelLocked(c, now);
   return c;
+}
+
+void WorkerRegistry::cancelSent(const grtc_msgs::plan_cancel_t& c, Clock::time_point now) {
+  std::lock_guard<std::mutex> lock(mutex_);
+  rememberCancelLocked(c, now);
+}
+
+void WorkerRegistry::rememberCancelLocked(const grtc_msgs::plan_cancel_t& c, Clock::time_point now) {
+  constexpr size_t kMaxRemembered = 256;
+  if (cancelled_.emplace(c.request_id, Cancelled{c, now, 0}).second) cancel_order_.push_back(c.request_id);
+  while (cancel_order_.size() > kMaxRemembered) {
+    cancelled_.erase(cancel_order_.front());
+    cancel_order_.erase(cancel_order_.begin());
+  }
+}
+
+long long WorkerRegistry::cancelsResent() const {
+  std::lock_guard<std::mutex> lock(mutex_);
+  return cancels_resent_;
 }
 
 void WorkerRegistry::sessionStarted() {

@@ -70,6 +70,7 @@ void validate(const SimServerConfig& c) {
   };
   nonNegative(c.state_rate_hz, "--state-rate");
   nonNegative(c.scene_period_s, "--scene-period");
+  nonNegative(c.state_repeat_s, "state_repeat_s");
   nonNegative(c.pace, "--pace");
   requirePositive(c.max_plan_s, "max_plan_s");
   requirePositive(c.slice_s, "slice_s");
@@ -160,6 +161,8 @@ void SimServer::commit(const std::string& violation, const std::string& source) 
   committed_ = msg::worldStateOf(*world_, scene_.scene_id, state_id_, source);
   committed_.violation = violation;
   publishState();
+  if (config_.state_rate_hz > 0)
+    next_state_pub_ = std::min(next_state_pub_, clock_.now() + seconds(config_.state_repeat_s));
   saveStateFile(/*throw_on_error=*/false);
 }
 

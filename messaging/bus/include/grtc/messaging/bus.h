@@ -65,6 +65,7 @@ void logToStderr(const std::string& role);
 struct ChannelCounts {
   long long accepted = 0, malformed = 0, invalid = 0, duplicate = 0, rejected = 0, unauthenticated = 0;
   long long bytes = 0;  ///< of accepted messages
+  long long published = 0;  ///< sent by this bus on the channel (the sender's side of a delivery ratio)
   long long bad() const { return malformed + invalid + rejected + unauthenticated; }
 };
 
@@ -181,7 +182,7 @@ class Bus {
 
   std::map<std::string, ChannelCounts> counts() const;
   long long badMessages() const;
-  /// "GRTC_PLAN_REQUEST: 3 accepted, 1000 malformed; ..." (non-zero counts only).
+  /// "GRTC_PLAN_REQUEST: 3 accepted, 1000 malformed, 4 published; ..." (non-zero counts only).
   std::string countsSummary() const;
 
  private:

@@ -1,7 +1,9 @@
 // RawBus in memory: what is published is queued and delivered, in publish
 // order, to every subscription it matches when handle() is called. No
 // threads of its own, so a unit test that publishes and handles from one
-// thread sees the same delivery every run.
+// thread sees the same delivery every run. Test hooks make the faults of a
+// real network, deterministically: loss, duplication and reordering
+// (setFaults).
 //
 // handle(timeout_ms) delivers one queued message (like LCM: one per call);
 // with nothing queued it waits up to timeout_ms (real time) for another
@@ -38,6 +40,20 @@ class MemoryBus final : public RawBus {
   void setReceiveStamp(std::function<int64_t()> stamp) { stamp_ = std::move(stamp); }
   void setDropFilter(std::function<bool(const std::string& channel)> drop) { drop_ = std::move(drop); }
 
+  /// What happens to one datagram on its way.
+  struct Fault {
+    bool drop = false;  ///< lost
+    int copies = 1;     ///< delivered this many times (duplicated when > 1)
+    int delay = 0;      ///< held back until this many later datagrams have been queued (reordered)
+  };
+  /// Decides the fault of every datagram published from now on (after the
+  /// drop filter); called under the bus's lock: it may not use the bus.
+  void setFaults(std::function<Fault(const std::string& channel)> faults) { faults_ = std::move(faults); }
+  /// Queues every datagram still held back by a delay.
+  void releaseHeld();
+  /// Datagrams held back by a delay.
+  size_t held() const;
+
  private:
   struct Entry {
     std::regex pattern;
@@ -52,10 +68,12 @@ class MemoryBus final : public RawBus {
   mutable std::mutex mutex_;
   std::condition_variable arrived_;
   std::deque<Datagram> queue_;
+  std::deque<std::pair<int, Datagram>> held_;  ///< (later datagrams still to wait for, datagram)
   std::map<int, std::shared_ptr<Entry>> subs_;  ///< by id: delivery in subscription order
   int next_id_ = 0;
   std::function<int64_t()> stamp_;
   std::function<bool(const std::string&)> drop_;
+  std::function<Fault(const std::string&)> faults_;
   std::shared_ptr<int> alive_ = std::make_shared<int>(0);
 };
 

@@ -40,8 +40,8 @@ struct CoordinatorConfig {
   std::string log_dir;               ///< "" = msg::defaultLogDir()
   int race = 1;                      ///< workers per subproblem (different seeds)
   int min_workers = 1;               ///< wait for this many before starting
-  double worker_timeout_s = 1.0;     ///< no heartbeat this long: the worker is gone
-  double resend_after_s = 1.0;       ///< a request or execution not acknowledged is sent again
+  double worker_timeout_s = 1.5;     ///< no heartbeat this long: the worker is gone (6 heartbeats: survives 20 % loss)
+  double resend_after_s = 0.5;       ///< a request or execution not acknowledged is sent again (heartbeats come at 4 Hz)
   double system_wait_s = 30.0;       ///< give up if the sim or workers do not appear
   double status_rate_hz = 2.0;
   /// Plan the next action while the state server executes the last (its
@@ -104,6 +104,14 @@ class Coordinator : public msg::Node {
   std::shared_ptr<const sim::Scene> scene() const;
   sim::Snapshot startState() const;
 
+  /// What the session sent again because something was lost on the way
+  /// (issue 14 §2): plan requests not acknowledged, exec requests without an
+  /// answer or whose end was not heard, cancels a worker did not hear.
+  struct Resends {
+    long long plan_requests = 0, exec_requests = 0, cancels = 0;
+    long long total() const { return plan_requests + exec_requests + cancels; }
+  };
+  Resends resends() const;
 
  private:
   struct Impl;

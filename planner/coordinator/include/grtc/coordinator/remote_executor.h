@@ -2,11 +2,15 @@
 //
 // RemoteExecution: one exec_request_t as a state machine without threads:
 // fed the executor's statuses, stepped at the clock's now with the latest
-// world state, it says when to send the request again (no status within
-// resend_after_s; executors take a repeated exec_id as the same request) and
+// world state, it says when to send the request again (executors take a
+// repeated exec_id as the same request and answer it with its status) and
 // gives the outcome: refused, done or failed once the world state after the
 // execution has arrived, or "timeout" / "no_state_after_execution" after
-// timeout_s.
+// timeout_s. Sent again: without any status within resend_after_s (the
+// request was lost), and while RUNNING once the executor has been silent for
+// runningSilenceS() (its final status was lost: the executor reports a
+// running execution at least once a second). A status never goes back from
+// final to RUNNING (a late copy).
 //
 // RemoteExecutor: the session's planner::PlanExecutor over it. Nothing is
 // sent before the PlanVerifier has passed every plan so far. Pipelined (the
@@ -44,8 +48,12 @@ class RemoteExecution {
                   double resend_after_s, Clock::time_point now, bool verbose = true);
 
   const grtc_msgs::exec_request_t& request() const { return request_; }
+  /// Times the request was sent again.
+  int resends() const { return resends_; }
+  /// Silence of a RUNNING executor after which the request is sent again.
+  double runningSilenceS() const;
   /// Statuses of other exec ids are ignored.
-  void onStatus(const grtc_msgs::exec_status_t& m);
+  void onStatus(const grtc_msgs::exec_status_t& m, Clock::time_point now);
   ExecStep step(Clock::time_point now, const std::optional<WorldAt>& world);
 
  private:
@@ -53,7 +61,9 @@ class RemoteExecution {
   sim::Snapshot predicted_;
   double timeout_s_, resend_after_s_;
   Clock::time_point sent_, last_sent_;
+  std::optional<Clock::time_point> last_heard_;  ///< the last status of this execution
   bool verbose_;
+  int resends_ = 0;
   std::optional<grtc_msgs::exec_status_t> status_;
 };
 
@@ -82,6 +92,8 @@ class RemoteExecutor : public planner::PlanExecutor {
   void onStatus(const grtc_msgs::exec_status_t& m);
   /// Something the wait depends on changed (a world state, the clock).
   void wake();
+  /// Exec requests sent again so far in this session.
+  long long resends() const;
 
  private:
   planner::ExecutionOutcome waitForPending();
@@ -92,10 +104,11 @@ class RemoteExecutor : public planner::PlanExecutor {
   PlanVerifier& verifier_;
   const ExecutorSettings settings_;
   const std::atomic<bool>& stop_;
-  std::mutex mutex_;
+  mutable std::mutex mutex_;
   std::condition_variable changed_;
   std::optional<RemoteExecution> pending_;
   int exec_counter_ = 0;
+  long long resends_ = 0;  ///< of executions no longer pending
 };
 
 }  // namespace grtc::coordinator

@@ -11,7 +11,10 @@
 //  - results: the first exact result whose end state has the start's size
 //    wins; the other attempts are cancelled ("race won by <worker>");
 //  - a request an alive worker did not acknowledge in its heartbeat within
-//    resend_after_s (and a heartbeat came after the send) is sent again;
+//    resend_after_s (and a heartbeat came after the send) is sent again:
+//    the request or its result was lost (a worker answers a repeated
+//    request with the result it remembers); every cancel is told to the
+//    WorkerRegistry, which sends it again while the worker still plans;
 //  - a worker gone silent (WorkerRegistry) has its seed queued again;
 //  - queued seeds go to free workers with what is left of the budget. The
 //    first seed is the subproblem's own (race 1 plans what the in-process
@@ -86,6 +89,8 @@ class RemoteSolve {
 
   /// Request ids sent so far for this subproblem (tests, logs).
   std::vector<std::string> requestIds() const;
+  /// Requests sent again (not acknowledged in time) since this object was made.
+  long long resends() const { return resends_; }
 
  private:
   struct Attempt {
@@ -99,7 +104,7 @@ class RemoteSolve {
   void watchWorkers(SolveStep& out, Clock::time_point now);
   void dispatch(SolveStep& out, Clock::time_point now);
   void publishRequest(SolveStep& out, const grtc_msgs::plan_request_t& request) const;
-  void cancel(SolveStep& out, Attempt& a, const std::string& why);
+  void cancel(SolveStep& out, Attempt& a, const std::string& why, Clock::time_point now);
   void finish(SolveStep& out, const std::string& why, Clock::time_point now);
   void note(const std::string& line) const;
 
@@ -118,6 +123,7 @@ class RemoteSolve {
   std::string last_failure_;
   std::map<std::string, grtc_msgs::plan_result_t> results_;  ///< by request id, the first copy
   std::map<std::string, grtc_msgs::plan_progress_t> progress_;
+  long long resends_ = 0;
 };
 
 }  // namespace grtc::coordinator

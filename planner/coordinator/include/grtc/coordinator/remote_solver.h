@@ -52,6 +52,8 @@ class RemoteSolver : public planner::SubproblemSolver {
   void onOperatorCancel();
   /// Something the solve depends on changed (a heartbeat, the clock).
   void wake();
+  /// Plan requests sent again so far (RemoteSolve::resends()).
+  long long resends() const;
 
  private:
   msg::Bus& bus_;
@@ -60,7 +62,7 @@ class RemoteSolver : public planner::SubproblemSolver {
   PlanVerifier& verifier_;
   const bool beside_;
   const std::atomic<bool>& stop_;
-  std::mutex mutex_;
+  mutable std::mutex mutex_;
   std::condition_variable changed_;
   RemoteSolve machine_;
   bool cancel_action_ = false;

@@ -2,8 +2,11 @@
 // who is free, which of our requests each holds, and the push/reach
 // alternation (a subproblem prefers the workers the previous one did not
 // use). Work a worker still does for another session (a restarted
-// coordinator's predecessor) is cancelled, once per request, once this
-// session has started.
+// coordinator's predecessor) is cancelled once this session has started.
+// A cancel may be lost like any datagram: while a worker's heartbeat still
+// says it plans a cancelled request (ours, cancelSent(), or another
+// session's), the cancel goes again, at most once a second and
+// kMaxCancelResends times per request.
 //
 // Threads: any; one lock of its own, never held while calling out.
 #pragma once
@@ -40,11 +43,18 @@ class WorkerRegistry {
   /// `worker_timeout_s`: no heartbeat this long and the worker is gone.
   WorkerRegistry(std::string session_id, double worker_timeout_s, bool verbose = true);
 
-  /// Records the heartbeat. Returns the cancel to publish for a request of
-  /// another session the worker is busy with (after sessionStarted(); once
-  /// per request).
+  static constexpr int kMaxCancelResends = 5;
+  static constexpr double kCancelResendS = 1.0;
+
+  /// Records the heartbeat. Returns the cancel to publish: for a request of
+  /// another session the worker is busy with (after sessionStarted()), or a
+  /// cancel of ours or theirs again (see above).
   std::optional<grtc_msgs::plan_cancel_t> onHeartbeat(const grtc_msgs::worker_heartbeat_t& m,
                                                       Clock::time_point now);
+  /// `c` (one of our requests, to c.worker_id) was published at `now`.
+  void cancelSent(const grtc_msgs::plan_cancel_t& c, Clock::time_point now);
+  /// Cancels published again so far.
+  long long cancelsResent() const;
   /// From now on other sessions' work is cancelled (one coordinator per bus).
   void sessionStarted();
 
@@ -76,7 +86,16 @@ class WorkerRegistry {
   std::map<std::string, WorkerInfo> workers_;
   std::set<std::string> assigned_;  ///< workers with one of our requests in flight
   std::vector<std::string> previous_;
-  std::set<std::string> foreign_cancelled_;  ///< other sessions' requests we cancelled
+  struct Cancelled {
+    grtc_msgs::plan_cancel_t cancel;
+    Clock::time_point last_sent;
+    int resends = 0;
+  };
+  /// `c` as sent at `now`, remembered (bounded: the oldest are forgotten).
+  void rememberCancelLocked(const grtc_msgs::plan_cancel_t& c, Clock::time_point now);
+  std::map<std::string, Cancelled> cancelled_;  ///< by request id: ours and other sessions'
+  std::vector<std::string> cancel_order_;       ///< request ids, oldest first
+  long long cancels_resent_ = 0;
   bool started_ = false;
 };
 

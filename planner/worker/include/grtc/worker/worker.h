@@ -47,7 +47,7 @@ namespace grtc::worker {
 
 struct WorkerConfig {
   double heartbeat_hz = 4.0;   ///< heartbeats from tick(); also one on every busy/idle change
-  double scene_wait_s = 5.0;   ///< how long a request waits for its scene
+  double scene_wait_s = 10.0;  ///< how long a request waits for its scene (a lossy network loses some copies)
   size_t max_scenes = 4;       ///< loaded scenes kept (most recently used)
   size_t max_results = 64;     ///< answered requests remembered for re-publishing
 };

@@ -49,7 +49,10 @@ ServedScene serveSceneFile(const std::string& path);
 
 struct SimServerConfig {
   double state_rate_hz = 2.0;   ///< world state re-published at this rate (0: only on change)
-  double scene_period_s = 2.0;  ///< scene re-published this often (0: only at start)
+  /// A changed state goes out again this soon (with state_rate_hz > 0): a
+  /// lost copy of a new state costs this, not a whole period.
+  double state_repeat_s = 0.1;
+  double scene_period_s = 1.0;  ///< scene re-published this often (0: only at start; 5 fragments on Ethernet)
   double pace = 0.0;            ///< 0: execute as fast as possible; 1: real time; 2: twice as fast
   std::string state_file;       ///< "" for none; else resumed from and written after every change
   std::string source = "sim";   ///< world_state_t.source of states it simulated
