@@ -79,11 +79,12 @@ for s in $SCENES; do [[ -f $s ]] || { echo "bench_loss.sh: scene $s: no such fil
 for exe in simulator/grtc-sim planner/grtc-worker planner/grtc-coordinator; do
   [[ -x $BIN/$exe ]] || { echo "bench_loss.sh: $BIN/$exe not built" >&2; exit 2; }
 done
+[[ $OUT == /* ]] || OUT="$ROOT/$OUT"
 mkdir -p "$OUT"
 read -ra LV <<<"$LEVELS"
 num() { sed -nE "s/.*\"$1\":([-0-9.e+]+|true|false).*/\1/p" "$2" | head -n 1; }
 
-echo "bench_loss: $(date -u +%FT%TZ), $(hostname), $(nproc) cores, load $(cut -d' ' -f1-3 /proc/loadavg), commit $(git rev-parse --short HEAD 2>/dev/null)" |
+echo "bench_loss: $(date -u +%FT%TZ), $(hostname), $(nproc) cores, load $(cut -d' ' -f1-3 /proc/loadavg), commit ${GRTC_COMMIT:-$(git rev-parse --short HEAD 2>/dev/null)}" |
   tee "$OUT/header.txt"
 printf "%-14s %4s %6s %8s %10s %8s\n" scene seed loss% success time_s resends | tee "$OUT/sessions.txt"
 k=0
@@ -92,7 +93,7 @@ for scene in $SCENES; do
     for ((j = 0; j < ${#LV[@]}; j++)); do
       level=${LV[$(((j + k) % ${#LV[@]}))]}
       name="$(basename "$scene" .xml)_s${seed}_l${level}"
-      dir="$ROOT/$OUT/$name"
+      dir="$OUT/$name"
       rm -rf "$dir" && mkdir -p "$dir"
       scripts/lossy_netns.sh --loss "$level" --counters "$dir/nft.txt" -- \
         "$ROOT/scripts/bench_loss.sh" --inner "$dir" "$ROOT/$scene" "$seed" "$WORKERS" "$TLIMIT" "$PLIMIT" \
@@ -159,7 +160,7 @@ counts_of() {
       recv["GRTC_EXEC_REQUEST"] = "sim"
       nl = split(levels, L, " ")
     }
-    { level = $1; who = $2; ch = $3; pub[level, ch] += $6; if (recv[ch] == who) got[level, ch] += $4 + $5; chans[ch] = 1 }
+    { level = $1; who = $2; ch = $3; pub[level, ch] += $6; if ((ch in recv) && recv[ch] == who) got[level, ch] += $4 + $5; chans[ch] = 1 }
     END {
       printf "%-24s", "channel"; for (i = 1; i <= nl; i++) printf " %17s", L[i] "%: got/sent"; printf " %12s\n", "last/first"
       for (ch in recv) {
