@@ -7,6 +7,7 @@
 
 #include <chrono>
 #include <cstring>
+#include <random>
 #include <filesystem>
 #include <fstream>
 #include <functional>
@@ -21,6 +22,7 @@
 #include "grtc/replay/session_replay.h"
 #include "grtc/sim/world.h"
 #include "grtc_msgs/action_t.hpp"
+#include "grtc_msgs/exec_status_t.hpp"
 #include "system/inprocess_system.h"
 
 namespace grtc {
@@ -341,6 +343,41 @@ TEST_F(InProcessSystemTest, ConsoleSuggestionAcceptedAndCancel) {
   EXPECT_EQ(r.actions[0].outcome.failed_phase, "push");
   EXPECT_EQ(r.actions[0].outcome.reason, "cancelled");
   EXPECT_EQ(r.actions[0].outcome.action.object, accepted.object);
+}
+
+// Loss, duplication and reordering (issue 14 §2) on the real state server,
+// workers and coordinator: 10 % of all datagrams lost, 10 % delivered twice,
+// 10 % held back behind the next few (seeded, so every run draws the same
+// faults for the same sequence of datagrams). The scripted session succeeds,
+// every execution runs once (the server executed as many plans as the
+// coordinator asked for distinct executions), none from a stale state.
+TEST_F(InProcessSystemTest, LossDuplicationAndReorderingExecuteEachPlanOnce) {
+  auto rng = std::make_shared<std::mt19937>(14);  // the bus keeps the filter: shared, not on the stack
+  lcm_->setFaults([rng](const std::string&) {
+    std::uniform_real_distribution<double> u(0, 1);
+    msg::MemoryBus::Fault f;
+    f.drop = u(*rng) < 0.10;
+    if (u(*rng) < 0.10) f.copies = 2;
+    if (u(*rng) < 0.10) f.delay = 1 + static_cast<int>(u(*rng) * 4);
+    return f;
+  });
+  auto done_ids = std::make_shared<std::set<std::string>>();
+  subs_.push_back(test_bus_->subscribe<grtc_msgs::exec_status_t>(
+      msg::channel::kExecStatus, [done_ids](const grtc_msgs::exec_status_t& m) {
+        if (m.state == grtc_msgs::exec_status_t::STATE_DONE) done_ids->insert(m.exec_id);
+      }));
+  const std::set<std::string>& exec_ids = *done_ids;
+  startCoordinator(coordinatorConfig(kScript, "s-lossy"));
+  ASSERT_TRUE(runSession(45)) << "the session did not finish";
+  lcm_->setFaults({});
+  lcm_->releaseHeld();
+  const planner::SessionResult r = coordinator_->result();
+  ASSERT_TRUE(r.success) << r.failure_reason << "; " << coordinator_bus_->countsSummary();
+  expectGoalGraspedOnServer();
+  EXPECT_EQ(sim_->stats().executed, static_cast<long long>(exec_ids.size()))
+      << "executions: " << sim_->stats().executed << ", distinct exec ids done: " << exec_ids.size();
+  EXPECT_EQ(sim_->stats().failed, 0);
+  EXPECT_GT(coordinator_bus_->counts()[msg::channel::kWorldState].duplicate, 0) << coordinator_bus_->countsSummary();
 }
 
 }  // namespace

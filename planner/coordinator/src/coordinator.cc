@@ -223,8 +223,8 @@ void Coordinator::Impl::runSession(std::shared_ptr<const sim::Scene> scene, sim:
   record.finish(std::move(r), success ? kExitOk : internal_error.empty() ? kExitNoSolution : error_exit);
   publishStatus();
   const Coordinator::Resends n = resends();
-  spdlog::info("{}: re-sent {} plan request(s), {} exec request(s), {} cancel(s)", session_id, n.plan_requests,
-               n.exec_requests, n.cancels);
+  note(fmt::format("{}: re-sent {} plan request(s), {} exec request(s), {} cancel(s)", session_id, n.plan_requests,
+                   n.exec_requests, n.cancels));
 }
 
 Coordinator::Resends Coordinator::Impl::resends() const {
