@@ -105,9 +105,9 @@ TEST_F(RemoteExecutionTest, Refused) {
 // again and the executor answers with the remembered final status.
 TEST_F(RemoteExecutionTest, ARunningExecutionWhoseEndIsLostIsAskedAgain) {
   RemoteExecution& e = send();
-  e.onStatus(execStatus(kSession, kExec, exec_status_t::STATE_RUNNING), clock.now());
+  e.onStatus(execStatus(kSession, kExec, exec_status_t::STATE_RUNNING, 1), clock.now());
   clock.advanceSeconds(1.0);
-  e.onStatus(execStatus(kSession, kExec, exec_status_t::STATE_RUNNING), clock.now());
+  e.onStatus(execStatus(kSession, kExec, exec_status_t::STATE_RUNNING, 1), clock.now());
   clock.advanceSeconds(1.9);
   EXPECT_FALSE(e.step(clock.now(), world).resend.has_value()) << "heard 1.9 s ago";
   clock.advanceSeconds(0.2);  // silent for 2.1 s: the DONE was lost
@@ -123,6 +123,29 @@ TEST_F(RemoteExecutionTest, ARunningExecutionWhoseEndIsLostIsAskedAgain) {
   ASSERT_TRUE(s.outcome.has_value());
   EXPECT_TRUE(s.outcome->ok);
   EXPECT_EQ(e.resends(), 1);
+}
+
+// The state server publishes the new state just before its final status:
+// the world past the RUNNING status's state for a while means the end was
+// lost; asked again without waiting for the silence.
+TEST_F(RemoteExecutionTest, TheWorldMovingOnWithoutTheEndAsksAgainSooner) {
+  RemoteExecution& e = send();  // resend_after_s 1.0
+  e.onStatus(execStatus(kSession, kExec, exec_status_t::STATE_RUNNING, /*result_state_id=*/1), clock.now());
+  clock.advanceSeconds(0.1);
+  world = WorldAt{2, predicted};  // the new state; its DONE is lost
+  EXPECT_FALSE(e.step(clock.now(), world).resend.has_value()) << "the DONE may be just behind it";
+  clock.advanceSeconds(0.5);
+  EXPECT_FALSE(e.step(clock.now(), world).resend.has_value()) << "at most every resend_after_s since the send";
+  clock.advanceSeconds(0.45);  // 1.05 s since the send, 0.95 s of silence
+  const ExecStep s = e.step(clock.now(), world);
+  ASSERT_TRUE(s.resend.has_value());
+  EXPECT_EQ(e.resends(), 1);
+  // While the world keeps up with the status, nothing is sent again early.
+  RemoteExecution& f = send();
+  world = WorldAt{1, sim::Snapshot(6, 0.0)};
+  f.onStatus(execStatus(kSession, kExec, exec_status_t::STATE_RUNNING, 1), clock.now());
+  clock.advanceSeconds(1.2);
+  EXPECT_FALSE(f.step(clock.now(), world).resend.has_value());
 }
 
 // Reordering: a RUNNING copy arriving after the final status does not undo it.

@@ -70,15 +70,27 @@ ExecStep RemoteExecution::step(Clock::time_point now, const std::optional<WorldA
   if (late) {
     out.outcome = planner::ExecutionOutcome{false, "timeout", {}};
   } else if (!status_ || status_->state == exec_status_t::STATE_RUNNING) {
-    // No answer: the request was lost. Running but silent: its end was lost.
-    const bool due = !status_ ? secondsBetween(last_sent_, now) > resend_after_s_
-                              : secondsBetween(std::max(last_sent_, *last_heard_), now) > runningSilenceS();
+    // No answer: the request was lost. Running but silent, or the world
+    // past the state the status reported for a while (the state server
+    // publishes the new state just before the final status): its end was lost.
+    const char* why = "no answer";
+    bool due = false;
+    if (!status_) {
+      due = secondsBetween(last_sent_, now) > resend_after_s_;
+    } else {
+      const double quiet = secondsBetween(std::max(last_sent_, *last_heard_), now);
+      const bool ahead = world && world->state_id > status_->result_state_id;
+      if (!ahead) ahead_since_.reset();
+      else if (!ahead_since_) ahead_since_ = now;
+      const bool moved_on = ahead_since_ && secondsBetween(*ahead_since_, now) > kAheadGraceS && quiet > kAheadGraceS &&
+                            secondsBetween(last_sent_, now) > resend_after_s_;
+      due = quiet > runningSilenceS() || moved_on;
+      why = moved_on ? "the world moved on without its end" : "the executor has been silent";
+    }
     if (due) {
       last_sent_ = now;
       ++resends_;
-      if (verbose_)
-        spdlog::info("{}: {}: exec request sent again (#{})", request_.exec_id,
-                     status_ ? "the executor has been silent" : "no answer", resends_);
+      if (verbose_) spdlog::info("{}: {}: exec request sent again (#{})", request_.exec_id, why, resends_);
       out.resend = request_;  // idempotent by exec_id: the executor answers with its status
     }
   } else if (status_->state == exec_status_t::STATE_REFUSED) {

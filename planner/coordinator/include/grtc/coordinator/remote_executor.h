@@ -9,8 +9,11 @@
 // timeout_s. Sent again: without any status within resend_after_s (the
 // request was lost), and while RUNNING once the executor has been silent for
 // runningSilenceS() (its final status was lost: the executor reports a
-// running execution at least once a second). A status never goes back from
-// final to RUNNING (a late copy).
+// running execution at least once a second) or once the world state has been
+// past the state the RUNNING status reported for kAheadGraceS (the state
+// server publishes the new state just before the final status), at most
+// every resend_after_s. A status never goes back from final to RUNNING (a
+// late copy).
 //
 // RemoteExecutor: the session's planner::PlanExecutor over it. Nothing is
 // sent before the PlanVerifier has passed every plan so far. Pipelined (the
@@ -52,6 +55,7 @@ class RemoteExecution {
   int resends() const { return resends_; }
   /// Silence of a RUNNING executor after which the request is sent again.
   double runningSilenceS() const;
+  static constexpr double kAheadGraceS = 0.3;
   /// Statuses of other exec ids are ignored.
   void onStatus(const grtc_msgs::exec_status_t& m, Clock::time_point now);
   ExecStep step(Clock::time_point now, const std::optional<WorldAt>& world);
@@ -62,6 +66,7 @@ class RemoteExecution {
   double timeout_s_, resend_after_s_;
   Clock::time_point sent_, last_sent_;
   std::optional<Clock::time_point> last_heard_;  ///< the last status of this execution
+  std::optional<Clock::time_point> ahead_since_;  ///< the world past the RUNNING status's state since
   bool verbose_;
   int resends_ = 0;
   std::optional<grtc_msgs::exec_status_t> status_;

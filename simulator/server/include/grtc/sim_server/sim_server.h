@@ -52,7 +52,7 @@ struct SimServerConfig {
   /// A changed state goes out again this soon (with state_rate_hz > 0): a
   /// lost copy of a new state costs this, not a whole period.
   double state_repeat_s = 0.1;
-  double scene_period_s = 1.0;  ///< scene re-published this often (0: only at start; 5 fragments on Ethernet)
+  double scene_period_s = 1.0;  ///< scene re-published this often (0: only at start); a 5.9 kB scene is 5 IP fragments on Ethernet
   double pace = 0.0;            ///< 0: execute as fast as possible; 1: real time; 2: twice as fast
   std::string state_file;       ///< "" for none; else resumed from and written after every change
   std::string source = "sim";   ///< world_state_t.source of states it simulated
