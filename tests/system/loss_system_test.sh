@@ -44,7 +44,9 @@ read -r seen frags dropped < <(sed -nE 's/.*: ([0-9]+) UDP packets at lo \(([0-9
 [[ -n ${seen:-} ]] || fail "no nftables counters"
 ((frags > 0)) || fail "no IP fragments seen: is lo's MTU 1500?"
 ((dropped > 0)) || fail "nothing dropped"
-awk -v s="$seen" -v d="$dropped" 'BEGIN { exit !(d / s > 0.05 && d / s < 0.15) }' || fail "dropped $dropped of $seen packets: not about 10 %"
+# About 10 %: within 4 standard deviations of a binomial draw (a session is a few hundred packets).
+awk -v s="$seen" -v d="$dropped" 'BEGIN { m = 0.1 * s; sd = sqrt(s * 0.09); exit !(d > m - 4 * sd && d < m + 4 * sd) }' ||
+  fail "dropped $dropped of $seen packets: not about 10 %"
 grep -q "re-sent .* plan request" "$WORK/coordinator.log" || fail "the coordinator did not report its resends"
 grep -q '"resends":{' "$WORK/result.json" || fail "no resends in the result"
 echo "loss: $(cat "$WORK/nft.txt"); $(grep -o 're-sent .*' "$WORK/coordinator.log" | tail -n 1)"
