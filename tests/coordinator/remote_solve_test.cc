@@ -112,12 +112,19 @@ TEST_F(RemoteSolveTest, ALostResultIsAskedForAgain) {
   clock.advanceSeconds(0.1);
   beat("worker-a", true, first[0].request_id);  // acknowledged: planning
   EXPECT_TRUE(s.step(clock.now()).publish.empty());
-  clock.advanceSeconds(0.6);
+  clock.advanceSeconds(0.2);
   beat("worker-a");  // idle: it answered, the answer did not arrive
   const std::vector<plan_request_t> again = requestsIn(s.step(clock.now()));
-  ASSERT_EQ(again.size(), 1u);
+  ASSERT_EQ(again.size(), 1u) << "at the first idle heartbeat, 0.3 s after the send";
   EXPECT_EQ(again[0].request_id, first[0].request_id);
   EXPECT_EQ(s.resends(), 1);
+  clock.advanceSeconds(0.2);
+  beat("worker-a");
+  EXPECT_TRUE(s.step(clock.now()).publish.empty()) << "at most every heartbeat period";
+  clock.advanceSeconds(0.1);
+  beat("worker-a");  // lost again
+  ASSERT_EQ(requestsIn(s.step(clock.now())).size(), 1u);
+  EXPECT_EQ(s.resends(), 2);
   s.onResult(test::result(kSession, first[0].request_id, "worker-a", true));
   const SolveStep won = s.step(clock.now());
   ASSERT_TRUE(won.outcome.has_value());

@@ -137,12 +137,16 @@ void RemoteSolve::watchWorkers(SolveStep& out, Clock::time_point now) {
     if (a.done) continue;
     const std::optional<WorkerInfo> w = workers_.worker(a.worker);
     if (w && workers_.isAlive(a.worker, now)) {
-      // A request the worker never saw (lost datagram): send it again.
+      // A request the worker never saw, or whose result never came back
+      // (lost datagrams): send it again.
       const bool acknowledged = w->request_id == a.request.request_id;
-      if (!acknowledged && secondsBetween(a.last_sent, now) > settings_.resend_after_s && w->last_seen > a.last_sent) {
+      if (acknowledged) a.acknowledged = true;
+      const double wait = a.acknowledged ? std::min(kLostResultResendS, settings_.resend_after_s) : settings_.resend_after_s;
+      if (!acknowledged && secondsBetween(a.last_sent, now) > wait && w->last_seen > a.last_sent) {
         a.last_sent = now;
         ++resends_;
-        note(fmt::format("{} -> {}: not acknowledged, sent again", a.request.request_id, a.worker));
+        note(fmt::format("{} -> {}: {}, sent again", a.request.request_id, a.worker,
+                         a.acknowledged ? "idle without its result arriving" : "not acknowledged"));
         publishRequest(out, a.request);
       }
       continue;

@@ -12,7 +12,9 @@
 //    wins; the other attempts are cancelled ("race won by <worker>");
 //  - a request an alive worker did not acknowledge in its heartbeat within
 //    resend_after_s (and a heartbeat came after the send) is sent again:
-//    the request or its result was lost (a worker answers a repeated
+//    the request was lost; one the worker had and is idle again without its
+//    result having arrived, at the next heartbeat (at most every
+//    kLostResultResendS): the result was lost (a worker answers a repeated
 //    request with the result it remembers); every cancel is told to the
 //    WorkerRegistry, which sends it again while the worker still plans;
 //  - a worker gone silent (WorkerRegistry) has its seed queued again;
@@ -71,6 +73,7 @@ struct SolveStep {
 
 class RemoteSolve {
  public:
+  static constexpr double kLostResultResendS = 0.25;  ///< a heartbeat period
   /// `request_counter` numbers request ids across the session's solvers.
   RemoteSolve(WorkerRegistry& workers, SolveSettings settings, std::atomic<int>& request_counter);
 
@@ -97,6 +100,7 @@ class RemoteSolve {
     grtc_msgs::plan_request_t request;
     std::string worker;
     Clock::time_point last_sent;
+    bool acknowledged = false;  ///< a heartbeat named it: the worker had it
     bool done = false;
   };
 
