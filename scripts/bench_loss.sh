@@ -9,12 +9,15 @@
 #
 #   scripts/bench_loss.sh [--scenes "FILES"] [--seeds "1 2"] [--levels "0 5 10 20"]
 #                         [--workers N] [--out DIR]
+#   scripts/bench_loss.sh --summary DIR [--levels "..."]   # the summary of a run again
 #
 # One grtc-sim, N grtc-workers (default 1: with --race 1 each seed plans the
 # same subproblems at every level, so the levels differ by the network only)
 # and grtc-coordinator per session. Prints one line per session and, per
 # level, success, mean session time and its ratio to the first level, resends
-# per session, the loss nftables measured, and the delivery per channel:
+# per session, the loss nftables measured, the same over the sessions that
+# succeeded at every level (and the median of their per-session ratios), and
+# the delivery per channel:
 # what the channel's receiver took (bus counts: accepted + duplicates) over
 # what its senders published, summed over the level's sessions (receivers
 # start before and stop after the coordinator: ratios at 0 % are a little
@@ -61,8 +64,10 @@ WORKERS=1
 TLIMIT=60
 PLIMIT=10
 OUT="results/loss-$(date -u +%Y%m%d-%H%M%S)"
+SUMMARY_ONLY=0
 while (($#)); do
   case "$1" in
+    --summary) OUT=$2; SUMMARY_ONLY=1; shift 2 ;;
     --scenes) SCENES=$2; shift 2 ;;
     --seeds) SEEDS=$2; shift 2 ;;
     --levels) LEVELS=$2; shift 2 ;;
@@ -77,13 +82,15 @@ for l in $LEVELS; do
 done
 for s in $SCENES; do [[ -f $s ]] || { echo "bench_loss.sh: scene $s: no such file" >&2; exit 2; }; done
 for exe in simulator/grtc-sim planner/grtc-worker planner/grtc-coordinator; do
-  [[ -x $BIN/$exe ]] || { echo "bench_loss.sh: $BIN/$exe not built" >&2; exit 2; }
+  ((SUMMARY_ONLY)) || [[ -x $BIN/$exe ]] || { echo "bench_loss.sh: $BIN/$exe not built" >&2; exit 2; }
 done
+((!SUMMARY_ONLY)) || [[ -f $OUT/sessions.txt ]] || { echo "bench_loss.sh: --summary $OUT: no sessions.txt" >&2; exit 2; }
 [[ $OUT == /* ]] || OUT="$ROOT/$OUT"
 mkdir -p "$OUT"
 read -ra LV <<<"$LEVELS"
 num() { sed -nE "s/.*\"$1\":([-0-9.e+]+|true|false).*/\1/p" "$2" | head -n 1; }
 
+if ((!SUMMARY_ONLY)); then
 echo "bench_loss: $(date -u +%FT%TZ), $(hostname), $(nproc) cores, load $(cut -d' ' -f1-3 /proc/loadavg), commit ${GRTC_COMMIT:-$(git rev-parse --short HEAD 2>/dev/null)}" |
   tee "$OUT/header.txt"
 printf "%-14s %4s %6s %8s %10s %8s\n" scene seed loss% success time_s resends | tee "$OUT/sessions.txt"
@@ -107,6 +114,7 @@ for scene in $SCENES; do
     k=$((k + 1))
   done
 done
+fi
 
 # ---- the summary ---------------------------------------------------------------
 # Bus counts of one process log: "CHANNEL accepted duplicate published" lines.
@@ -142,6 +150,25 @@ counts_of() {
     awk -v l="$level" -v ok="$okn" -v n="$n" -v m="$mean" -v b="$base" -v r="$rsum" -v s="$seen" -v d="$dropped" \
       'BEGIN { printf "%6s %4d/%-4d %12.2f %7.3f %17.2f %14.1f\n", l, ok, n, m, m / b, r / n, s ? 100 * d / s : 0 }'
   done
+  echo
+  echo "sessions that succeeded at every level (times in s; ratios to the first level):"
+  awk -v levels="$LEVELS" 'NR > 1 { k = $1 " " $2; t[k, $3] = $5; ok[k, $3] = $4; keys[k] = 1 }
+    END {
+      nl = split(levels, L, " ")
+      for (k in keys) {
+        all = 1; for (i = 1; i <= nl; i++) if (ok[k, L[i]] != "true") all = 0
+        if (!all) continue
+        n++; for (i = 1; i <= nl; i++) { sum[i] += t[k, L[i]]; r[i, n] = t[k, L[i]] / t[k, L[1]] }
+      }
+      if (!n) { print "  none"; exit }
+      printf "%6s %9s %12s %7s %21s\n", "loss%", "sessions", "mean_time_s", "ratio", "median_session_ratio"
+      for (i = 1; i <= nl; i++) {
+        m = 0; for (j = 1; j <= n; j++) v[j] = r[i, j]
+        for (a = 1; a <= n; a++) for (b = a + 1; b <= n; b++) if (v[b] < v[a]) { x = v[a]; v[a] = v[b]; v[b] = x }
+        med = (n % 2) ? v[(n + 1) / 2] : (v[n / 2] + v[n / 2 + 1]) / 2
+        printf "%6s %9d %12.2f %7.3f %21.3f\n", L[i], n, sum[i] / n, sum[i] / sum[1], med
+      }
+    }' "$OUT/sessions.txt"
   echo
   echo "delivery per channel (received by its receiver / published by its senders, all sessions of the level):"
   for level in "${LV[@]}"; do
