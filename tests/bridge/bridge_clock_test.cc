@@ -252,5 +252,44 @@ TEST_F(BridgeClockTest, TheLcmBackendDrivesTheReferenceDriverThroughAPlan) {
   EXPECT_EQ(robot_->commanded().vx, 0.0) << "not braked after the plan";
 }
 
+// Duplication and reordering (issue 14 §2) on the robot's side: every exec
+// request arrives twice, the first copy held back behind its resend. The
+// robot runs the plan once; a resend after the end (the coordinator missed
+// it) is answered with the final status; a request from the state before it
+// (a late one) is refused: nothing runs from a stale state.
+TEST_F(BridgeClockTest, DuplicatedReorderedAndStaleRequestsMoveTheRobotOnce) {
+  startBridge();
+  int requests = 0;
+  raw_->setFaults([&](const std::string& channel) {
+    msg::MemoryBus::Fault f;
+    if (channel != ch::kExecRequest) return f;
+    f.copies = 2;
+    if (requests++ == 0) f.delay = 4;
+    return f;
+  });
+  const exec_request_t r = request("e1", forward(0.05, 0.4, 2));
+  send(r);  // held back
+  send(r);  // the resend: runs
+  advance(3.0);
+  ASSERT_TRUE(finalOf("e1").has_value()) << "no final status";
+  EXPECT_EQ(finalOf("e1")->state, exec_status_t::STATE_DONE) << finalOf("e1")->reason;
+  EXPECT_EQ(bridge_->stats().executed, 1);
+  raw_->setFaults({});
+  const size_t before = statuses_.size();
+  send(r);  // much later, a new sequence number
+  advance(0.5);
+  ASSERT_GT(statuses_.size(), before);
+  EXPECT_EQ(statuses_.back().exec_id, "e1");
+  EXPECT_EQ(statuses_.back().state, exec_status_t::STATE_DONE);
+  exec_request_t stale = request("e2", forward(0.05, 0.4, 2));
+  stale.start_state_id = r.start_state_id;  // planned before e1 ran
+  send(stale);
+  advance(1.0);
+  ASSERT_TRUE(finalOf("e2").has_value());
+  EXPECT_EQ(finalOf("e2")->state, exec_status_t::STATE_REFUSED);
+  EXPECT_EQ(finalOf("e2")->reason, "stale_start");
+  EXPECT_EQ(bridge_->stats().executed, 1) << "the robot moved more than once";
+}
+
 }  // namespace
 }  // namespace grtc
