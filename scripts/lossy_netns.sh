@@ -14,8 +14,11 @@
 #   scripts/lossy_netns.sh [--loss PCT] [--counters FILE] -- COMMAND [ARGS...]
 #
 # PCT: 0 to 100, one decimal at most (default 10). The namespace is removed on
-# exit, Ctrl-C included. At the end the rule's counters go to stderr (and to
-# FILE): packets seen, non-first fragments among them, packets dropped.
+# exit, Ctrl-C included. At the end the rules' counters go to stderr (and to
+# FILE): packets seen, non-first fragments among them and how many of those
+# were dropped, packets dropped in all. (Non-first fragments have no UDP
+# header, but every fragment's IP header names the protocol: the rules match
+# them all.)
 # Exit code: the command's; 2 for bad flags; 1 if the namespace cannot be made
 # (needs root, ip from iproute2, nft from nftables).
 set -uo pipefail
@@ -63,19 +66,21 @@ table netdev grtc_loss {
   chain ingress {
     type filter hook ingress device lo priority 0;
     meta protocol ip ip protocol udp counter comment "seen"
-    meta protocol ip ip protocol udp ip frag-off & 0x1fff != 0 counter comment "non-first fragments"
-    meta protocol ip ip protocol udp numgen random mod 1000 < $PER_MILLE counter drop comment "dropped"
+    meta protocol ip ip protocol udp ip frag-off & 0x1fff != 0 numgen random mod 1000 < $PER_MILLE counter drop comment "fragments-dropped"
+    meta protocol ip ip protocol udp ip frag-off & 0x1fff != 0 counter accept comment "fragments-kept"
+    meta protocol ip ip protocol udp numgen random mod 1000 < $PER_MILLE counter drop comment "others-dropped"
   }
 }
 NFT
 in_ns "$@"
 status=$?
 counts=$(in_ns nft list table netdev grtc_loss 2>/dev/null | sed -nE 's/.*counter packets ([0-9]+) .*comment "([^"]+)".*/\2 \1/p')
-seen=$(awk '$1 == "seen" { print $2 }' <<<"$counts")
-frags=$(awk '$1 == "non-first" { print $NF }' <<<"$counts")
-dropped=$(awk '$1 == "dropped" { print $2 }' <<<"$counts")
-line=$(awk -v s="${seen:-0}" -v f="${frags:-0}" -v d="${dropped:-0}" -v l="$LOSS" \
-  'BEGIN { printf "lossy_netns: %s %% loss asked: %d UDP packets at lo (%d of them non-first fragments), %d dropped (%.1f %%)", l, s, f, d, s ? 100 * d / s : 0 }')
+get() { awk -v k="$1" '$1 == k { print $2 }' <<<"$counts"; }
+seen=$(get seen) fdrop=$(get fragments-dropped) fkept=$(get fragments-kept) odrop=$(get others-dropped)
+line=$(awk -v s="${seen:-0}" -v fd="${fdrop:-0}" -v fk="${fkept:-0}" -v od="${odrop:-0}" -v l="$LOSS" \
+  'BEGIN { f = fd + fk; d = fd + od
+    printf "lossy_netns: %s %% loss asked: %d UDP packets at lo (%d of them non-first fragments, %d of those dropped), %d dropped (%.1f %%)",
+      l, s, f, fd, d, s ? 100 * d / s : 0 }')
 echo "$line" >&2
 [[ -n $COUNTERS ]] && echo "$line" >"$COUNTERS"
 exit "$status"
