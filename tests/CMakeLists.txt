@@ -176,7 +176,7 @@ target_link_libraries(worker_tests PRIVATE grtc_worker)
 # The transports, the typed bus (headers, defensive decoding, counts), the
 # fuzzer, the executors' endpoint of the execution protocol on a fake clock.
 grtc_test(bus_tests lcm/bus_test.cc lcm/raw_bus_test.cc lcm/bus_fuzzer_test.cc lcm/wire_strings_test.cc
-  lcm/exec_endpoint_test.cc)
+  lcm/exec_endpoint_test.cc lcm/convert_action_test.cc)
 target_link_libraries(bus_tests PRIVATE grtc_wire grtc_bus_fuzz)
 # The lab key: signing, checking, the window, the e-stop exception, key files.
 grtc_test(auth_tests lcm/auth_test.cc)

@@ -82,6 +82,8 @@ bool ConsoleModel::keyBrowseOrTarget(int k) {
       selected_.clear();
       digit_buffer_ = -1;
       return say("selection aborted"), true;
+    case '[': return resizeTarget(-kRadiusStepM);
+    case ']': return resizeTarget(kRadiusStepM);
     case 'r': sendReach(); return true;
     case 's': showSuggestion(); return true;
     case 'a': acceptSuggestion(); return true;

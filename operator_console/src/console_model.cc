@@ -42,7 +42,7 @@ std::optional<double> number(const std::string& s) {
 
 std::string describeAction(const grtc_msgs::action_t& a) {
   if (a.kind == grtc_msgs::action_t::KIND_REACH) return "reach the goal";
-  return fmt::format("push {} to ({:.3f}, {:.3f})", a.object, a.target_x, a.target_y);
+  return fmt::format("push {} to ({:.3f}, {:.3f}) within {:.2f} m", a.object, a.target_x, a.target_y, a.target_radius);
 }
 
 /// One piece of a status line. When the line is too wide, fields go in order
@@ -103,6 +103,7 @@ ConsoleModel::ConsoleModel(ActionSink on_action, CancelSink on_cancel, ConsoleOp
       options_(std::move(options)),
       now_(now ? std::move(now) : NowFn(steadySeconds)) {
   message_ = "waiting for the scene and world state (? for help)";
+  target_radius_m_ = std::clamp(options_.target_radius_m, kMinTargetRadiusM, kMaxTargetRadiusM);
 }
 
 // ---- from the bus ----
@@ -174,7 +175,7 @@ std::optional<ChangeReport> ConsoleModel::lastChange() const {
   if (!sent_world_ || !sent_outcome_ || !world_ || world_->state_id <= sent_world_->state_id) return std::nullopt;
   const bool push = sent_action_.kind == grtc_msgs::action_t::KIND_PUSH;
   return changeReport(*sent_world_, *world_, describeAction(sent_action_), push ? sent_action_.object : "",
-                      sent_action_.target_x, sent_action_.target_y, options_.target_radius_m);
+                      sent_action_.target_x, sent_action_.target_y, sent_action_.target_radius);
 }
 
 void ConsoleModel::onBridgeStatus(const grtc_msgs::bridge_status_t& m) {
@@ -270,10 +271,11 @@ bool ConsoleModel::send(grtc_msgs::action_t a) {
   return say(fmt::format("sent action {}: {} (guidance {:.1f} s)", a.action_id, describeAction(a), a.guidance_s));
 }
 
-bool ConsoleModel::sendPush(const std::string& object, double x, double y) {
+bool ConsoleModel::sendPush(const std::string& object, double x, double y, std::optional<double> radius_m) {
   if (!scene_ || !world_) return reject("no scene or world state yet");
+  const double radius = radius_m.value_or(target_radius_m_);
   try {
-    planner::validateAction(*scene_, planner::HighLevelAction::push(object, x, y));
+    planner::validateAction(*scene_, planner::HighLevelAction::push(object, x, y, radius));
   } catch (const InputError& e) {
     return reject(e.what());
   }
@@ -296,7 +298,18 @@ bool ConsoleModel::sendPush(const std::string& object, double x, double y) {
   a.object = object;
   a.target_x = x;
   a.target_y = y;
+  a.target_radius = radius;
   return send(a);
+}
+
+bool ConsoleModel::resizeTarget(double delta_m) {
+  // Rounded to the step so that repeated presses land on whole centimetres.
+  const double r = std::round((target_radius_m_ + delta_m) / kRadiusStepM) * kRadiusStepM;
+  target_radius_m_ = std::clamp(r, kMinTargetRadiusM, kMaxTargetRadiusM);
+  const bool at_bound = target_radius_m_ != r;
+  return say(fmt::format("target disc radius {:.2f} m{}", target_radius_m_,
+                         at_bound ? fmt::format(" (limits {:.2f}..{:.2f} m)", kMinTargetRadiusM, kMaxTargetRadiusM)
+                                  : ""));
 }
 
 bool ConsoleModel::sendReach() {
@@ -383,11 +396,14 @@ bool ConsoleModel::onCommand(const std::string& line) {
     return true;
   };
   if (cmd == "push") {
-    if (!arity(3, "push OBJ X Y (metres)")) return false;
+    if (w.size() != 4 && w.size() != 5) return reject("usage: push OBJ X Y [RADIUS] (metres)");
     const auto x = number(w[2]), y = number(w[3]);
     if (!x) return reject(fmt::format("push: X '{}' is not a number", w[2]));
     if (!y) return reject(fmt::format("push: Y '{}' is not a number", w[3]));
-    return sendPush(w[1], *x, *y);
+    std::optional<double> radius;
+    if (w.size() == 5 && !(radius = number(w[4])))
+      return reject(fmt::format("push: RADIUS '{}' is not a number", w[4]));
+    return sendPush(w[1], *x, *y, radius);
   }
   if (cmd == "reach") return arity(0, "reach") && sendReach();
   if (cmd == "suggest") return arity(0, "suggest") && showSuggestion();
@@ -420,9 +436,10 @@ std::vector<std::string> ConsoleModel::helpLines() const {
       "",
       "keys:  0-9/Tab select an object   Enter choose it, then Enter send the target",
       "       arrows/hjkl move the cursor 1 cm, Shift+arrows/HJKL 5 cm   Esc abort",
+      "       [ ] target disc radius -/+ 1 cm (0.02..0.30 m)",
       "       r reach   s show suggestion   a accept it   e edit it   c cancel   p/P snapshot (top/3D)",
       "       ! E-STOP (halts the robot)   : command line   ? help   q quit   mouse: click",
-      "commands:  push OBJ X Y   reach   suggest   accept   cancel   estop [reset]",
+      "commands:  push OBJ X Y [RADIUS]   reach   suggest   accept   cancel   estop [reset]",
       "           snap FILE.png|FILE.svg [top|3d]   help   quit",
       "map: x (into the shelf) left->right, y up; # walls, digits objects,",
       "     G the goal, @ gripper, = fingers, - arm, + cursor, o target disc,",

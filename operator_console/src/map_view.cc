@@ -89,13 +89,13 @@ void drawStatus(const ConsoleModel& m, Canvas& cv, int top, int cols) {
   switch (m.mode()) {
     case ConsoleModel::Mode::kCommand: input = ":" + m.commandLine() + "_"; break;
     case ConsoleModel::Mode::kTarget:
-      input = fmt::format("{} -> ({:.3f}, {:.3f})  Enter send  Esc abort  arrows/HJKL move", m.selected(), m.cursorX(),
-                          m.cursorY());
+      input = fmt::format("{} -> ({:.3f}, {:.3f}) disc r {:.2f} m  Enter send  Esc abort  arrows/HJKL move  [ ] radius",
+                          m.selected(), m.cursorX(), m.cursorY(), m.targetRadius());
       break;
     case ConsoleModel::Mode::kBrowse:
-      input = fmt::format("cursor ({:.3f}, {:.3f})  ? help  : command  0-9/Tab select  Enter choose  r reach  "
-                          "s suggest  c cancel  q quit",
-                          m.cursorX(), m.cursorY());
+      input = fmt::format("cursor ({:.3f}, {:.3f}) disc r {:.2f} m  ? help  : command  0-9/Tab select  Enter choose  "
+                          "r reach  s suggest  c cancel  q quit",
+                          m.cursorX(), m.cursorY(), m.targetRadius());
       break;
   }
   cv.text(top + 6, input, m.mode() == ConsoleModel::Mode::kBrowse ? CellAttr::kStatus : CellAttr::kCursor);

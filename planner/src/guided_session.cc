@@ -130,7 +130,7 @@ class Session {
     sub.kind = kind;
     sub.action_index = index;
     sub.action = action;
-    sub.target_radius_m = 0.5 * config_.target_diameter_m;
+    sub.target_radius_m = action.target_radius_m.value_or(0.5 * config_.target_diameter_m);  // the operator's, else d/2
     sub.start = start;
     const bool reach = kind == SubproblemKind::kReach;
     const double bias = reach ? config_.reach_goal_bias

@@ -7,6 +7,7 @@
 #include <sstream>
 
 #include "grtc/common/errors.h"
+#include "grtc/common/problem_limits.h"
 
 namespace grtc::planner {
 
@@ -49,7 +50,16 @@ std::vector<HighLevelAction> ScriptedSource::parse(const std::string& text, cons
       for (const char* key : {"x", "y"})
         if (!j.contains(key) || !j[key].is_number())
           throw InputError(fmt::format("{}: field '{}' missing or not a number", where, key));
-      actions.push_back(HighLevelAction::push(j["object"], j["x"], j["y"]));
+      std::optional<double> radius;  // absent: the session's d / 2
+      if (j.contains("radius")) {
+        if (!j["radius"].is_number())
+          throw InputError(fmt::format("{}: field 'radius' not a number", where));
+        radius = j["radius"].get<double>();
+        if (!(*radius >= kMinTargetRadiusM && *radius <= kMaxTargetRadiusM))
+          throw InputError(fmt::format("{}: field 'radius' {} m not in {}..{} m", where, *radius, kMinTargetRadiusM,
+                                       kMaxTargetRadiusM));
+      }
+      actions.push_back(HighLevelAction::push(j["object"], j["x"], j["y"], radius));
     } else {
       throw InputError(fmt::format("{}: unknown action '{}' (push, reach)", where, kind));
     }
@@ -65,8 +75,9 @@ std::optional<HighLevelAction> ScriptedSource::next(const sim::World&, const std
 std::string formatActions(const std::vector<HighLevelAction>& actions) {
   std::string out;
   for (const HighLevelAction& a : actions) {
-    const json j = a.isReach() ? json{{"action", "reach"}}
-                               : json{{"action", "push"}, {"object", a.object}, {"x", a.x}, {"y", a.y}};
+    json j = a.isReach() ? json{{"action", "reach"}}
+                         : json{{"action", "push"}, {"object", a.object}, {"x", a.x}, {"y", a.y}};
+    if (!a.isReach() && a.target_radius_m) j["radius"] = *a.target_radius_m;
     out += j.dump() + "\n";
   }
   return out;

@@ -91,5 +91,33 @@ TEST(ChangeReport, ShownAfterTheOutcomeAndAStateUntilTheNextAction) {
   EXPECT_FALSE(f.model.lastChange()) << "the next action clears it";
 }
 
+// Inside or outside is judged against the radius the action was sent with,
+// not the console's current one nor the paper's.
+TEST(ChangeReport, InsideOrOutsideOfTheActionsOwnRadius) {
+  test::ConsoleFixture f;
+  const grtc_msgs::world_state_t before = *f.model.world();
+  f.keys("[[[[[[");  // 0.04 m
+  ASSERT_TRUE(f.model.onCommand("push obj_2 1.487 -0.148")) << f.model.message();
+  ASSERT_DOUBLE_EQ(f.sent.back().target_radius, 0.04);
+  f.keys("]]]]]]]]]]]]");  // the console's radius grows afterwards: 0.16 m
+  grtc_msgs::world_state_t after = before;
+  after.state_id = before.state_id + 1;
+  for (size_t i = 0; i < after.object_names.size(); ++i)
+    if (after.object_names[i] == "obj_2") after.object_poses[i][0] = 1.487 - 0.06, after.object_poses[i][1] = -0.148;
+  f.model.onWorldState(after);
+  grtc_msgs::action_outcome_t o{};
+  o.session_id = "s1";
+  o.object = "obj_2";
+  o.action = "push obj_2";
+  o.success = false;
+  f.model.onActionOutcome(o);
+  const std::optional<ChangeReport> change = f.model.lastChange();
+  ASSERT_TRUE(change);
+  EXPECT_NEAR(change->pushed_to_target_m, 0.06, 1e-9);
+  EXPECT_DOUBLE_EQ(change->target_radius_m, 0.04);
+  EXPECT_FALSE(change->pushed_inside);
+  EXPECT_NE(changeLine(*change).find("OUTSIDE the 0.04 m disc"), std::string::npos) << changeLine(*change);
+}
+
 }  // namespace
 }  // namespace grtc::console

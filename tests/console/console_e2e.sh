@@ -4,7 +4,7 @@
 # on a udpm bus of its own port.
 #   console_e2e.sh BUILD_DIR SOURCE_DIR PORT
 # Checks: every object id of the scene is on screen; the robot line says
-# there is no bridge; the push of
+# there is no bridge; [ and ] resize the target disc; the push of
 # scenes/guidance/scene_02.jsonl typed as ':push obj_2 1.487 -0.148' and a
 # reach ('r') make the session succeed (the coordinator exits 0).
 set -uo pipefail
@@ -90,9 +90,14 @@ tmux -L "$TMUX_SOCK" send-keys -t console -H 1b 5b 4d 23 "$(hex $((col + 1 + 32)
 await "^obj_2 -> " "a click on obj_2's label did not select it: $(screen | tail -n 1)"
 keys Escape
 await "^cursor (" "Esc did not leave the target mode"
-# The first action of scenes/guidance/scene_02.jsonl, typed.
+# '[' and ']' resize the target disc by 1 cm, shown on the input line; back to 0.10 m.
+keys -l ']]['
+await "^cursor ([-0-9.]*, [-0-9.]*) disc r 0.11 m" "] ] [ did not make the disc 0.11 m: $(screen | tail -n 1)"
+keys -l '['
+await "^cursor ([-0-9.]*, [-0-9.]*) disc r 0.10 m" "[ did not shrink the disc back: $(screen | tail -n 1)"
+# The first action of scenes/guidance/scene_02.jsonl, typed; it carries the disc's radius.
 keys ':push obj_2 1.487 -0.148' Enter
-await "sent action 1: push obj_2" "the push was not sent"
+await "sent action 1: push obj_2 to (1.487, -0.148) within 0.10 m" "the push was not sent"
 # Wait for the next guidance (action 1), then reach; a coordinator that ended stops the wait.
 asks_again_or_ended() { shows "guidance  (console)  action 1" || ! kill -0 "$COORD" 2>/dev/null; }
 waitfor 60 "the session did not ask for the second action" asks_again_or_ended

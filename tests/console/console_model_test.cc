@@ -103,6 +103,42 @@ TEST(ConsoleModelTest, KeysChooseObjectAndTarget) {
   EXPECT_EQ(f.model.mode(), ConsoleModel::Mode::kBrowse);
 }
 
+TEST(ConsoleModelTest, BracketsResizeTheTargetDiscAndThePushCarriesIt) {
+  ConsoleFixture f;
+  EXPECT_DOUBLE_EQ(f.model.targetRadius(), 0.1) << "the paper's d = 0.2 m";
+  ASSERT_TRUE(f.model.onCommand("push obj_2 1.487 -0.148")) << f.model.message();
+  EXPECT_DOUBLE_EQ(f.sent.back().target_radius, 0.1);
+  EXPECT_NE(f.model.message().find("within 0.10 m"), std::string::npos) << f.model.message();
+  // ']' twice, '[' once: 0.11 m, on the keys' path as on the command line.
+  f.keys("]][");
+  EXPECT_NEAR(f.model.targetRadius(), 0.11, 1e-12);
+  EXPECT_EQ(f.model.message(), "target disc radius 0.11 m");
+  f.keys("2\n");  // obj_2 chosen; its target placed as in KeysChooseObjectAndTarget, the disc grown meanwhile
+  f.model.onKey(key::kRight);
+  f.model.onKey('K');
+  f.keys("]");
+  for (int i = 0; i < 3; ++i) f.model.onKey(key::kDown);
+  f.model.onKey(key::kEnter);
+  ASSERT_EQ(f.sent.size(), 2u) << f.model.message();
+  EXPECT_NEAR(f.sent.back().target_radius, 0.12, 1e-12);
+  // Bounded: 0.02 .. 0.3 m, and the message says so at a bound.
+  for (int i = 0; i < 30; ++i) f.model.onKey('[');
+  EXPECT_NEAR(f.model.targetRadius(), 0.02, 1e-12);
+  EXPECT_EQ(f.model.message(), "target disc radius 0.02 m (limits 0.02..0.30 m)");
+  for (int i = 0; i < 40; ++i) f.model.onKey(']');
+  EXPECT_NEAR(f.model.targetRadius(), 0.3, 1e-12);
+  // A typed radius is that push's own; the console's stays.
+  ASSERT_TRUE(f.model.onCommand("push obj_2 1.487 -0.148 0.05")) << f.model.message();
+  EXPECT_DOUBLE_EQ(f.sent.back().target_radius, 0.05);
+  EXPECT_NEAR(f.model.targetRadius(), 0.3, 1e-12);
+  const size_t sent = f.sent.size();
+  EXPECT_FALSE(f.model.onCommand("push obj_2 1.487 -0.148 0.5"));
+  EXPECT_NE(f.model.message().find("target radius 0.5 m not in 0.02..0.3 m"), std::string::npos) << f.model.message();
+  EXPECT_FALSE(f.model.onCommand("push obj_2 1.487 -0.148 wide"));
+  EXPECT_NE(f.model.message().find("RADIUS 'wide' is not a number"), std::string::npos) << f.model.message();
+  EXPECT_EQ(f.sent.size(), sent);
+}
+
 TEST(ConsoleModelTest, TargetOutsideTheShelfByKeysSendsNothing) {
   ConsoleFixture f;
   f.keys("7\n");  // obj_7 is near the right wall (y = -0.268)

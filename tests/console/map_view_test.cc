@@ -1,6 +1,8 @@
 // MapView: every object on the map, inside the given size, to scale.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+
 #include "console/console_fixture.h"
 #include "grtc/console/map_view.h"
 
@@ -64,6 +66,29 @@ TEST(MapViewTest, KeepsWithinTheSize) {
   }
   const Screen big = renderScreen(f.model, 200, 60);
   std::cout << joined(big);
+}
+
+// The disc drawn while a target is chosen has the radius pushes are sent
+// with, and the input line says it.
+TEST(MapViewTest, TheTargetDiscIsDrawnWithTheChosenRadius) {
+  ConsoleFixture f;
+  f.keys("2\n");
+  auto discSpan = [&](const Screen& s) {  // columns between the leftmost and rightmost 'o'
+    int lo = 1 << 30, hi = -1;
+    for (size_t r = 0; r + kStatusRows < s.lines.size(); ++r)
+      for (size_t c = 0; c < s.lines[r].size(); ++c)
+        if (s.lines[r][c] == 'o' && s.attrs[r][c] == CellAttr::kDisc) lo = std::min(lo, int(c)), hi = std::max(hi, int(c));
+    return hi - lo;
+  };
+  const int cols = 200, rows = 60;
+  const MapGeometry g = mapGeometry(f.model, cols, rows);
+  const Screen normal = renderScreen(f.model, cols, rows);
+  EXPECT_NEAR(discSpan(normal) * g.m_per_col, 0.2, 2 * g.m_per_col);
+  EXPECT_NE(normal.lines[rows - 1].find("disc r 0.10 m"), std::string::npos) << normal.lines[rows - 1];
+  f.keys("[[[[[");
+  const Screen small = renderScreen(f.model, cols, rows);
+  EXPECT_NEAR(discSpan(small) * g.m_per_col, 0.1, 2 * g.m_per_col);
+  EXPECT_NE(small.lines[rows - 1].find("disc r 0.05 m"), std::string::npos) << small.lines[rows - 1];
 }
 
 TEST(MapViewTest, ToScaleWithTallCells) {

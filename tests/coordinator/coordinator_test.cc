@@ -17,6 +17,7 @@
 
 #include "coordinator/test_messages.h"
 #include "grtc/common/errors.h"
+#include "grtc/coordinator/console_source.h"
 #include "grtc/coordinator/remote_solver.h"
 #include "grtc/messaging/channels.h"
 #include "grtc/messaging/convert.h"
@@ -354,6 +355,41 @@ TEST_F(CoordinatorTest, AnOperatorWhoNeverActsEndsTheSessionAtTOverallOfTheClock
   EXPECT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - real_start).count(), 5.0);
   EXPECT_FALSE(coordinator_->result().success);
   EXPECT_TRUE(requests_.empty()) << "planned without an action";
+}
+
+// The operator's radius travels with the action into the session; the
+// heuristic's suggestions carry the session's (d / 2), a reach none.
+TEST(ConsoleSourceRadius, ActionsKeepTheirRadiusAndSuggestionsCarryTheSessions) {
+  FakeClock clock;
+  auto raw = std::make_shared<msg::MemoryBus>();
+  msg::Bus coordinator_bus(raw, kCoordinatorId, clock), console_bus(raw, "console-test", clock);
+  std::vector<grtc_msgs::action_t> suggestions;
+  msg::Subscription sub = console_bus.subscribe<grtc_msgs::action_t>(
+      ch::kSuggestion, [&](const grtc_msgs::action_t& m) { suggestions.push_back(m); });
+  std::atomic<bool> stop{false};
+  ConsoleSource source(coordinator_bus, clock, kSession, 1, 60.0, 0.07, stop, false);
+  auto scene = sim::Scene::loadFile(std::string(GRTC_SOURCE_DIR) + "/scenes/bench/scene_02.xml");
+  sim::World world(scene);
+
+  grtc_msgs::action_t push{};
+  push.header = {"console-test", 1, 1};
+  push.session_id = kSession;
+  push.action_id = 1;
+  push.kind = grtc_msgs::action_t::KIND_PUSH;
+  push.object = "obj_2";
+  push.target_x = 1.487, push.target_y = -0.148;
+  push.target_radius = 0.15;
+  source.onAction(push);
+  const std::optional<planner::HighLevelAction> a = source.next(world, {});
+  ASSERT_TRUE(a);
+  EXPECT_EQ(a->object, "obj_2");
+  ASSERT_TRUE(a->target_radius_m);
+  EXPECT_DOUBLE_EQ(*a->target_radius_m, 0.15);
+
+  raw->handleAll();
+  ASSERT_FALSE(suggestions.empty()) << "next() suggests before it waits";
+  const grtc_msgs::action_t& s = suggestions.back();
+  EXPECT_DOUBLE_EQ(s.target_radius, s.kind == grtc_msgs::action_t::KIND_PUSH ? 0.07 : 0.0);
 }
 
 }  // namespace

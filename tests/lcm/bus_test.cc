@@ -376,5 +376,41 @@ TEST(ProblemIn, MarginedRequestChecksItsRequestAndItsMargins) {
   EXPECT_NE(problemIn(bad).find("grasp_lateral_margin_m"), std::string::npos) << problemIn(bad);
 }
 
+grtc_msgs::action_t pushAction() {
+  grtc_msgs::action_t m{};
+  m.header = header(1);
+  m.session_id = "s1";
+  m.action_id = 1;
+  m.kind = grtc_msgs::action_t::KIND_PUSH;
+  m.object = "obj_2";
+  m.target_x = 1.487, m.target_y = -0.148;
+  m.target_radius = 0.1;
+  return m;
+}
+
+TEST(ProblemIn, AnActionsTargetRadiusIsBoundedAndAReachHasNone) {
+  grtc_msgs::action_t m = pushAction();
+  EXPECT_EQ(problemIn(m), "");
+  for (double ok : {0.02, 0.15, 0.3}) {
+    m.target_radius = ok;
+    EXPECT_EQ(problemIn(m), "") << ok;
+  }
+  m.target_radius = 0.0;  // a push without a disc: what an old sender would mean
+  EXPECT_EQ(problemIn(m), "target_radius: 0 m not in 0.02..0.3 m");
+  m.target_radius = 0.5;
+  EXPECT_EQ(problemIn(m), "target_radius: 0.5 m not in 0.02..0.3 m");
+  m.target_radius = std::nan("");
+  EXPECT_EQ(problemIn(m).rfind("target_radius:", 0), 0u) << problemIn(m);
+  m.target_radius = -0.1;
+  EXPECT_EQ(problemIn(m).rfind("target_radius:", 0), 0u) << problemIn(m);
+  grtc_msgs::action_t reach = pushAction();
+  reach.kind = grtc_msgs::action_t::KIND_REACH;
+  reach.object.clear();
+  reach.target_radius = 0;
+  EXPECT_EQ(problemIn(reach), "");
+  reach.target_radius = 0.1;
+  EXPECT_EQ(problemIn(reach), "target_radius: 0.1 m, a reach has none (0)");
+}
+
 }  // namespace
 }  // namespace grtc::msg

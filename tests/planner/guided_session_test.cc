@@ -55,6 +55,23 @@ TEST(ScriptedSource, ReadsPushesAndReachInOrder) {
   EXPECT_DOUBLE_EQ(again[0].x, 1.5);
 }
 
+TEST(ScriptedSource, ARadiusIsTheActionsOwnAndRoundTrips) {
+  const auto actions = ScriptedSource::parse(
+      "{\"action\": \"push\", \"object\": \"blocker\", \"x\": 1.5, \"y\": 0.15, \"radius\": 0.05}\n"
+      "{\"action\": \"push\", \"object\": \"side\", \"x\": 1.3, \"y\": 0.1}\n",
+      "radius.jsonl");
+  ASSERT_EQ(actions.size(), 2u);
+  ASSERT_TRUE(actions[0].target_radius_m.has_value());
+  EXPECT_DOUBLE_EQ(*actions[0].target_radius_m, 0.05);
+  EXPECT_FALSE(actions[1].target_radius_m.has_value()) << "no radius: the session's";
+  EXPECT_EQ(describe(actions[0]), "push blocker to (1.500, 0.150) within 0.050 m");
+  EXPECT_EQ(describe(actions[1]), "push side to (1.300, 0.100)");
+  const auto again = ScriptedSource::parse(formatActions(actions), "roundtrip");
+  ASSERT_EQ(again.size(), 2u);
+  EXPECT_EQ(again[0].target_radius_m, actions[0].target_radius_m);
+  EXPECT_FALSE(again[1].target_radius_m.has_value());
+}
+
 TEST(ScriptedSource, RejectsBadFilesNamingFileAndLine) {
   EXPECT_THROW(ScriptedSource::fromFile(testing::TempDir() + "/no_such_actions.jsonl"), InputError);
   auto message = [](const std::string& text) {
@@ -70,6 +87,12 @@ TEST(ScriptedSource, RejectsBadFilesNamingFileAndLine) {
   EXPECT_NE(message("{\"action\": \"fly\"}\n").find("unknown action 'fly'"), std::string::npos);
   EXPECT_NE(message("{\"action\": \"push\", \"object\": 3, \"x\": 1, \"y\": 0}\n").find("'object'"),
             std::string::npos);
+  EXPECT_EQ(message("{\"action\": \"push\", \"object\": \"a\", \"x\": 1, \"y\": 0, \"radius\": \"big\"}\n"),
+            "action file f.jsonl:1: field 'radius' not a number");
+  EXPECT_EQ(message("{\"action\": \"push\", \"object\": \"a\", \"x\": 1, \"y\": 0, \"radius\": 0.5}\n"),
+            "action file f.jsonl:1: field 'radius' 0.5 m not in 0.02..0.3 m");
+  EXPECT_EQ(message("{\"action\": \"push\", \"object\": \"a\", \"x\": 1, \"y\": 0, \"radius\": 0}\n"),
+            "action file f.jsonl:1: field 'radius' 0 m not in 0.02..0.3 m");
 }
 
 TEST(ValidateAction, RejectsUnknownGoalNonFiniteAndOutside) {
@@ -82,6 +105,23 @@ TEST(ValidateAction, RejectsUnknownGoalNonFiniteAndOutside) {
   EXPECT_THROW(validateAction(*scene, HighLevelAction::push("blocker", 1.5, INFINITY)), InputError);
   EXPECT_THROW(validateAction(*scene, HighLevelAction::push("blocker", 1.5, 0.23)), InputError);  // r counted
   EXPECT_THROW(validateAction(*scene, HighLevelAction::push("blocker", 2.5, 0.0)), InputError);
+  // The action's own radius: within the wire's bounds.
+  EXPECT_NO_THROW(validateAction(*scene, HighLevelAction::push("blocker", 1.5, 0.15, 0.02)));
+  EXPECT_NO_THROW(validateAction(*scene, HighLevelAction::push("blocker", 1.5, 0.15, 0.3)));
+  for (double bad : {0.0, 0.019, 0.31, -0.1, double(NAN)})
+    EXPECT_THROW(validateAction(*scene, HighLevelAction::push("blocker", 1.5, 0.15, bad)), InputError) << bad;
+}
+
+// The push goal's disc is the radius it is given: an object 0.2 m from the
+// target is inside a 0.25 m disc and outside the default 0.1 m one.
+TEST(PushGoal, TheDiscIsTheGivenRadius) {
+  auto scene = test::load(blockedSpec());
+  sim::World world(scene);
+  const int side = scene->objectIndex("side");
+  const Pose2 p = world.objectPose(side);
+  EXPECT_TRUE(pushGoal(side, p.x + 0.2, p.y, 0.25).reached(world));
+  EXPECT_FALSE(pushGoal(side, p.x + 0.2, p.y, 0.1).reached(world));
+  EXPECT_TRUE(pushGoal(side, p.x + 0.09, p.y, 0.1).reached(world));
 }
 
 TEST(ApproachStates, InHandHoldsTheObjectSideHasItBesideTheFingers) {
@@ -179,6 +219,46 @@ GuidedConfig blockedConfig() {
 SessionResult runBlocked(const std::shared_ptr<const sim::Scene>& scene, const GuidedConfig& config) {
   ScriptedSource source({HighLevelAction::push("blocker", 1.50, 0.15), HighLevelAction::reach()}, "blocked");
   return runGuidedSession(scene, sim::World(scene).snapshot(), source, config);
+}
+
+// Solves in this process and remembers every push subproblem's disc.
+class DiscRecordingSolver : public SubproblemSolver {
+ public:
+  explicit DiscRecordingSolver(std::shared_ptr<const sim::Scene> scene) : local_(std::move(scene)) {}
+  PlanResult solve(const Subproblem& sub) override {
+    if (sub.kind == SubproblemKind::kPush) push_radii.push_back(sub.target_radius_m);
+    return local_.solve(sub);
+  }
+  std::vector<double> push_radii;
+
+ private:
+  LocalSolver local_;
+};
+
+// An action's own radius reaches the push problem, and the push succeeds with
+// the object inside that (smaller) disc, not merely inside the session's.
+TEST(GuidedSession, APushWithItsOwnRadiusEndsInsideThatDisc) {
+  auto scene = test::load(blockedSpec());
+  const int blocker = scene->objectIndex("blocker");
+  for (const std::optional<double> radius : {std::optional<double>(0.04), std::optional<double>()}) {
+    ScriptedSource source({HighLevelAction::push("blocker", 1.50, 0.15, radius)}, "one push");
+    GuidedConfig config = blockedConfig();
+    config.overall_time_s = 60;
+    config.pushing_time_s = 20;
+    config.reach_probe_s = 0;
+    DiscRecordingSolver solver(scene);
+    SessionBackends backends;
+    backends.solver = &solver;
+    const SessionResult r = runGuidedSession(scene, sim::World(scene).snapshot(), source, config, {}, backends);
+    ASSERT_EQ(r.actions.size(), 1u);
+    ASSERT_TRUE(r.actions[0].outcome.success) << r.actions[0].outcome.failed_phase << ": " << r.actions[0].outcome.reason;
+    ASSERT_FALSE(solver.push_radii.empty());
+    EXPECT_DOUBLE_EQ(solver.push_radii.back(), radius.value_or(0.5 * config.target_diameter_m));
+    sim::World end(scene);
+    end.restore(r.final_state);
+    const Pose2 p = end.objectPose(blocker);
+    EXPECT_LE(std::hypot(p.x - 1.50, p.y - 0.15), radius.value_or(0.1) + 1e-3);
+  }
 }
 
 TEST(GuidedSession, ScriptedPushThenReachSucceeds) {

@@ -237,6 +237,7 @@ TEST_F(InProcessSystemTest, ConsoleActionsTakenOnce) {
   push.object = kPushObject;
   push.target_x = kPushX;
   push.target_y = kPushY;
+  push.target_radius = 0.1;
   push.guidance_s = 0.5;
   publishTwice(push);
 

@@ -66,6 +66,7 @@ class SessionTableTest : public test::InProcessSystem {
     a.object = object;
     a.target_x = x;
     a.target_y = y;
+    a.target_radius = reach ? 0.0 : 0.1;
     a.guidance_s = 0.1;
     ASSERT_TRUE(test_bus_->publish(msg::channel::kAction, a));
   }

@@ -194,6 +194,13 @@ std::string problemIn(const grtc_msgs::action_t& m) {
   c.oneOf(m.kind, {grtc_msgs::action_t::KIND_PUSH, grtc_msgs::action_t::KIND_REACH}, "kind");
   if (m.kind == grtc_msgs::action_t::KIND_PUSH) c.nonEmpty(m.object, "object");
   c.id(m.object, "object").finite(m.target_x, "target_x").finite(m.target_y, "target_y");
+  c.finite(m.target_radius, "target_radius");
+  // A push carries its disc (the console's keys choose it); a reach has none.
+  if (c.ok() && m.kind == grtc_msgs::action_t::KIND_PUSH &&
+      !(m.target_radius >= kMinTargetRadiusM && m.target_radius <= kMaxTargetRadiusM))
+    return fmt::format("target_radius: {} m not in {}..{} m", m.target_radius, kMinTargetRadiusM, kMaxTargetRadiusM);
+  if (c.ok() && m.kind == grtc_msgs::action_t::KIND_REACH && m.target_radius != 0)
+    return fmt::format("target_radius: {} m, a reach has none (0)", m.target_radius);
   c.nonNegative(m.guidance_s, "guidance_s").text(m.reason, "reason", L::kMaxText);
   return c.why();
 }

@@ -50,11 +50,13 @@ Recipe<gm::action_t> actionRecipe() {
             m.kind = A::KIND_PUSH;
             m.object = word(rng, "fuzz_obj_");
             m.target_x = rng.in(1.4, 1.8), m.target_y = rng.in(-0.3, 0.3);
+            m.target_radius = rng.in(0.05, 0.2);
             m.guidance_s = rng.in(0, 10);
           },
           {[](A& m) { m.session_id += "x"; }, [](A& m) { m.object += "x"; }},
           {[](Rng& rng, A& m) { m.kind = badEnum(rng, 2); }, [](Rng& rng, A& m) { m.target_x = badDouble(rng); },
-           [](Rng& rng, A& m) { m.target_y = badDouble(rng); }, [](Rng& rng, A& m) { m.guidance_s = badDouble(rng); }}};
+           [](Rng& rng, A& m) { m.target_y = badDouble(rng); }, [](Rng& rng, A& m) { m.guidance_s = badDouble(rng); },
+           [](Rng& rng, A& m) { m.target_radius = rng.below(2) ? badDouble(rng) : 0.5; }}};
 }
 
 Recipe<gm::plan_request_t> requestRecipe() {

@@ -33,6 +33,22 @@ int8_t kindCode(planner::SubproblemKind k) {
 
 }  // namespace
 
+planner::HighLevelAction actionOf(const grtc_msgs::action_t& m) {
+  if (m.kind == grtc_msgs::action_t::KIND_REACH) return planner::HighLevelAction::reach();
+  return planner::HighLevelAction::push(m.object, m.target_x, m.target_y, m.target_radius);
+}
+
+grtc_msgs::action_t actionMessageOf(const planner::HighLevelAction& a, double default_radius_m) {
+  grtc_msgs::action_t m{};
+  m.kind = a.isReach() ? grtc_msgs::action_t::KIND_REACH : grtc_msgs::action_t::KIND_PUSH;
+  if (a.isReach()) return m;
+  m.object = a.object;
+  m.target_x = a.x;
+  m.target_y = a.y;
+  m.target_radius = a.target_radius_m.value_or(default_radius_m);
+  return m;
+}
+
 plan_request_t requestFor(const planner::Subproblem& sub, const std::string& session_id,
                           const std::string& request_id, const std::string& worker_id, const std::string& scene_id,
                           int64_t start_state_id) {

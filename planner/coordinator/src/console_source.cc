@@ -6,6 +6,7 @@
 #include <chrono>
 
 #include "grtc/messaging/channels.h"
+#include "grtc/messaging/convert.h"
 #include "grtc/planner/action_source_factory.h"
 
 namespace grtc::coordinator {
@@ -15,11 +16,13 @@ constexpr auto kPoll = std::chrono::milliseconds(100);
 }  // namespace
 
 ConsoleSource::ConsoleSource(msg::Bus& bus, const Clock& clock, std::string session_id, unsigned seed,
-                             double overall_time_s, const std::atomic<bool>& stop, bool verbose)
+                             double overall_time_s, double target_radius_m, const std::atomic<bool>& stop,
+                             bool verbose)
     : bus_(bus),
       clock_(clock),
       session_id_(std::move(session_id)),
       overall_time_s_(overall_time_s),
+      target_radius_m_(target_radius_m),
       stop_(stop),
       verbose_(verbose),
       heuristic_(planner::makeActionSource("heuristic", seed)),
@@ -51,9 +54,7 @@ void ConsoleSource::onAction(const grtc_msgs::action_t& m) {
     int64_t& last = last_action_id_[m.header.sender_id];
     if (m.action_id <= last) return;  // a re-send of an action already taken
     last = m.action_id;
-    actions_.push_back(m.kind == grtc_msgs::action_t::KIND_REACH
-                           ? planner::HighLevelAction::reach()
-                           : planner::HighLevelAction::push(m.object, m.target_x, m.target_y));
+    actions_.push_back(msg::actionOf(m));
   }
   changed_.notify_all();
 }
@@ -66,13 +67,9 @@ void ConsoleSource::wake() {
 void ConsoleSource::suggest(const sim::World& world, const std::vector<planner::ActionOutcome>& history) {
   const std::optional<planner::HighLevelAction> a = heuristic_->next(world, history);
   if (!a) return;
-  grtc_msgs::action_t m{};
+  grtc_msgs::action_t m = msg::actionMessageOf(*a, target_radius_m_);
   m.session_id = session_id_;
   m.action_id = ++suggestions_;
-  m.kind = a->isReach() ? grtc_msgs::action_t::KIND_REACH : grtc_msgs::action_t::KIND_PUSH;
-  m.object = a->object;
-  m.target_x = a->x;
-  m.target_y = a->y;
   m.guidance_s = 0;
   m.reason = msg::sanitizedText(heuristic_->lastReason());
   bus_.publish(msg::channel::kSuggestion, m);

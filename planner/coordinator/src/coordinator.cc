@@ -278,7 +278,9 @@ Coordinator::Coordinator(msg::Bus& bus, CoordinatorConfig config, const Clock& c
   Impl& c = *impl_;
   if (c.config.source == "console") {
     auto console = std::make_unique<ConsoleSource>(bus, clock, c.session_id, c.config.session.seed,
-                                                   c.config.session.overall_time_s, c.stop_requested, c.config.verbose);
+                                                   c.config.session.overall_time_s,
+                                                   0.5 * c.config.session.target_diameter_m, c.stop_requested,
+                                                   c.config.verbose);
     c.console = console.get();
     c.source = std::move(console);
   } else {

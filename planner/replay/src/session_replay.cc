@@ -185,7 +185,8 @@ class Reader {
     if (!actions_.insert(fmt::format("{}\n{}\n{}", channel, m.header.sender_id, m.action_id)).second) return;
     const bool suggestion = channel == ch::kSuggestion;
     const std::string what = m.kind == grtc_msgs::action_t::KIND_PUSH
-                                 ? fmt::format("push {} to ({:.3f}, {:.3f})", m.object, m.target_x, m.target_y)
+                                 ? fmt::format("push {} to ({:.3f}, {:.3f}) within {:.3f} m", m.object, m.target_x,
+                                               m.target_y, m.target_radius)
                                  : "reach the goal";
     line(t, suggestion ? "suggestion" : "action",
          fmt::format("{} {} from {}{}: {}{}", suggestion ? "suggestion" : "action", m.action_id, m.header.sender_id,

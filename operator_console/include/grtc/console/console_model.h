@@ -17,6 +17,7 @@
 #include <vector>
 
 #include "grtc/common/clock.h"
+#include "grtc/common/problem_limits.h"
 #include "grtc/console/change_report.h"
 #include "grtc/sim/scene.h"
 #include "grtc_msgs/action_outcome_t.hpp"
@@ -63,8 +64,13 @@ struct ConsoleOptions {
   std::string snap_dir = ".";
   double cursor_step_m = 0.01;
   double cursor_big_step_m = 0.05;
-  double target_radius_m = 0.1;  ///< the target disc (d = 0.2 m), drawn while choosing
+  /// The target disc's radius at start (the paper's d = 0.2 m); '[' and ']'
+  /// change it by kRadiusStepM within kMinTargetRadiusM..kMaxTargetRadiusM.
+  double target_radius_m = kDefaultTargetRadiusM;
 };
+
+/// What one '[' or ']' changes the target radius by, m.
+inline constexpr double kRadiusStepM = 0.01;
 
 class ConsoleModel {
  public:
@@ -128,7 +134,8 @@ class ConsoleModel {
   const std::string& selected() const { return selected_; }  ///< "" when none
   double cursorX() const { return cursor_x_; }
   double cursorY() const { return cursor_y_; }
-  double targetRadius() const { return options_.target_radius_m; }
+  /// The radius pushes are sent with and the map's disc is drawn with, m.
+  double targetRadius() const { return target_radius_m_; }
   const std::string& commandLine() const { return command_; }
   const std::string& message() const { return message_; }
   bool helpShown() const { return help_; }
@@ -147,7 +154,10 @@ class ConsoleModel {
   static int objectNumber(const std::string& name);
 
  private:
-  bool sendPush(const std::string& object, double x, double y);
+  /// `radius_m`: the disc's (unset: the console's current one).
+  bool sendPush(const std::string& object, double x, double y, std::optional<double> radius_m = std::nullopt);
+  /// '[' / ']': the target radius by `delta_m`, kept within the wire's bounds.
+  bool resizeTarget(double delta_m);
   std::string last_outcome_;
   bool sendReach();
   bool send(grtc_msgs::action_t a);
@@ -185,6 +195,7 @@ class ConsoleModel {
   std::string selected_;
   int digit_buffer_ = -1;
   double cursor_x_ = 0, cursor_y_ = 0;
+  double target_radius_m_ = kDefaultTargetRadiusM;
   std::string command_;
   std::string message_;
   bool help_ = false;

@@ -19,20 +19,26 @@ struct HighLevelAction {
   Kind kind = Kind::kReach;
   std::string object;    ///< kPush: the object to move (scene body name)
   double x = 0, y = 0;   ///< kPush: target disc centre, world frame, metres
+  /// kPush: the target disc's radius, m (kMinTargetRadiusM..kMaxTargetRadiusM);
+  /// none: the session's (GuidedConfig::target_diameter_m / 2).
+  std::optional<double> target_radius_m;
 
-  static HighLevelAction push(std::string object, double x, double y) {
-    return {Kind::kPush, std::move(object), x, y};
+  static HighLevelAction push(std::string object, double x, double y,
+                              std::optional<double> target_radius_m = std::nullopt) {
+    return {Kind::kPush, std::move(object), x, y, target_radius_m};
   }
   static HighLevelAction reach() { return {}; }
   bool isReach() const { return kind == Kind::kReach; }
 };
 
-/// "push obj_3 to (1.500, 0.120)" or "reach the goal".
+/// "push obj_3 to (1.500, 0.120)", with "within 0.150 m" when the action
+/// has its own radius, or "reach the goal".
 std::string describe(const HighLevelAction& action);
 
 /// Throws InputError naming the problem: an unknown object, the goal object as
 /// a push target, a target that is not finite or whose disc centre would put
-/// the object outside the shelf interior.
+/// the object outside the shelf interior, a radius outside
+/// kMinTargetRadiusM..kMaxTargetRadiusM.
 void validateAction(const sim::Scene& scene, const HighLevelAction& action);
 
 /// What became of one proposed action.

@@ -31,7 +31,7 @@ class BackgroundReach;
 struct GuidedConfig {
   double overall_time_s = 300.0;   ///< T_overall: guidance + action planning + reach
   double pushing_time_s = 10.0;    ///< T_pushing: approach + push of one action
-  double target_diameter_m = 0.2;  ///< d: the push target disc
+  double target_diameter_m = 0.2;  ///< d: the push target disc of actions without a radius of their own
   PlannerKind planner = PlannerKind::kKpiece;
   unsigned seed = 1;               ///< each planning call derives its own seed from it
   double control_duration_s = 1.0;

@@ -3,7 +3,9 @@
 //
 // Format (JSON lines; blank lines and lines starting with '#' are skipped):
 //   {"action": "push", "object": "obj_3", "x": 1.50, "y": 0.12}
+//   {"action": "push", "object": "obj_4", "x": 1.40, "y": -0.1, "radius": 0.15}
 //   {"action": "reach"}
+// "radius" (m, optional): the target disc's, else the session's d / 2.
 // Actions are proposed in file order whatever became of the previous ones;
 // after the last line the source is exhausted. Whether an object exists or a
 // target is inside the shelf is checked by the session (a rejected action),

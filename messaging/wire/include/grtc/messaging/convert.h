@@ -9,6 +9,7 @@
 #include "grtc/planner/plan.h"
 #include "grtc/planner/subproblem.h"
 #include "grtc/sim/world.h"
+#include "grtc_msgs/action_t.hpp"
 #include "grtc_msgs/exec_request_t.hpp"
 #include "grtc_msgs/exec_status_t.hpp"
 #include "grtc_msgs/margined_plan_request_t.hpp"
@@ -37,6 +38,13 @@ planner::Plan takePlan(const M& msg) {
   plan.durations_s = msg.durations_s;
   return plan;
 }
+
+/// The action an action_t carries (its radius always set: a validated push
+/// carries one). Session, id, guidance time and reason are the receiver's.
+planner::HighLevelAction actionOf(const grtc_msgs::action_t& m);
+/// `a` as an action_t (kind, object, target, radius: the action's own, else
+/// `default_radius_m`; 0 for a reach); the sender fills in the rest.
+grtc_msgs::action_t actionMessageOf(const planner::HighLevelAction& a, double default_radius_m);
 
 /// The request for `sub` (its config's callbacks are not carried).
 grtc_msgs::plan_request_t requestFor(const planner::Subproblem& sub, const std::string& session_id,

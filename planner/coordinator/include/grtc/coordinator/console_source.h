@@ -29,9 +29,10 @@ namespace grtc::coordinator {
 class ConsoleSource : public planner::ActionSource {
  public:
   /// `seed`: the heuristic's; `overall_time_s`: the session's T_overall;
+  /// `target_radius_m`: the session's disc (d / 2), which suggestions carry;
   /// `stop`: the session is being stopped.
   ConsoleSource(msg::Bus& bus, const Clock& clock, std::string session_id, unsigned seed, double overall_time_s,
-                const std::atomic<bool>& stop, bool verbose = true);
+                double target_radius_m, const std::atomic<bool>& stop, bool verbose = true);
 
   std::optional<planner::HighLevelAction> next(const sim::World& world,
                                                const std::vector<planner::ActionOutcome>& history) override;
@@ -39,7 +40,8 @@ class ConsoleSource : public planner::ActionSource {
 
   /// The session's T_overall runs from `t0`.
   void sessionStarted(Clock::time_point t0);
-  /// An action for this session (or for any: empty session_id).
+  /// An action for this session (or for any: empty session_id), with the
+  /// operator's target radius.
   void onAction(const grtc_msgs::action_t& m);
   void wake();
 
@@ -50,6 +52,7 @@ class ConsoleSource : public planner::ActionSource {
   const Clock& clock_;
   const std::string session_id_;
   const double overall_time_s_;
+  const double target_radius_m_;
   const std::atomic<bool>& stop_;
   const bool verbose_;
   std::unique_ptr<planner::ActionSource> heuristic_;
