@@ -66,5 +66,6 @@ target_link_libraries(grtc_replay PUBLIC grtc_wire nlohmann_json::nlohmann_json)
 grtc_warnings(grtc_replay)
 
 add_executable(grtc-replay apps/grtc_replay_main.cc)
-target_link_libraries(grtc-replay PRIVATE grtc_replay CLI11::CLI11)
+# The executable alone draws 3D frames (--view 3d): the library stays free of GL.
+target_link_libraries(grtc-replay PRIVATE grtc_replay grtc_render3d CLI11::CLI11)
 grtc_warnings(grtc-replay)

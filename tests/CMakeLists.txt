@@ -374,7 +374,7 @@ set_tests_properties(architecture_lines_and_clock PROPERTIES TIMEOUT 60 LABELS u
 # The 3D view (simulator/render3d, simulator/viewer; docs/scenes.md "3D pictures"):
 # frames on a headless GL context, grtc-scene render --view 3d with both
 # back-ends and without a GL context, grtc-viewer under Xvfb against a session.
-grtc_test(render3d_tests render3d/view3d_test.cc)
+grtc_test(render3d_tests render3d/view3d_test.cc render3d/video3d_test.cc)
 target_link_libraries(render3d_tests PRIVATE grtc_render3d)
 add_executable(png_probe render3d/png_probe.cc)
 target_link_libraries(png_probe PRIVATE PkgConfig::CAIRO)

@@ -9,11 +9,14 @@
 
 #include <cstdio>
 #include <filesystem>
+#include <memory>
 
 #include "grtc/common/errors.h"
 #include "grtc/common/tool_main.h"
 #include "grtc/replay/session_replay.h"
 #include "grtc/replay/session_table.h"
+#include "grtc/render3d/headless_gl.h"
+#include "grtc/render3d/video3d.h"
 #include "grtc/replay/session_video.h"
 
 namespace {
@@ -32,16 +35,20 @@ struct Options {
   double speed = 1.0, fps = 10.0, max_pause_s = 2.0;
   std::string view = "full";
   int width = 960;
+  bool no_shadows = false;
 };
 
 // --video: the session drawn as it happened (replay/session_video.h), then
 // the usual summary line.
-int runVideo(const Options& opt, const replay::ReplayReport& report) {
+// `gl`: with --view 3d, the context made before the log was read.
+int runVideo(const Options& opt, const replay::ReplayReport& report, std::unique_ptr<render3d::HeadlessGl> gl) {
   const replay::SessionVideo v = replay::sessionVideo(opt.logs[0], {opt.max_pause_s, 1.5});
   sim::VideoOptions vo;
   vo.fps = opt.fps;
   vo.speed = opt.speed;
   vo.view = sim::videoView(opt.view == "shelf", opt.width);
+  if (opt.view == "3d")
+    vo.frames = std::make_shared<render3d::VideoFrames3d>(v.scene, opt.width, std::move(gl), !opt.no_shadows);
   vo.progress = sim::videoProgressLine(opt.video, isatty(fileno(stderr)));
   const sim::VideoStats s = sim::writeVideo(v.scene, v.segments, opt.video, vo);
   fmt::print("video {}: {} frames at {:g} fps, {:.1f} s ({}x{}); session {:.1f} s, {} executions ({:.1f} s of motion{}{}); "
@@ -87,9 +94,12 @@ int run(const Options& opt) {
   if (opt.table) return runTable(opt);
   if (opt.logs.size() != 1)
     throw InputError(fmt::format("{} logs given: give one log, or --table for several", opt.logs.size()));
+  std::unique_ptr<render3d::HeadlessGl> gl;
+  if (opt.no_shadows && opt.view != "3d") throw InputError("--no-shadows: only with --video OUT --view 3d");
   if (!opt.video.empty()) {
     if (opt.replan || opt.json) throw InputError("--video: cannot be combined with --replan or --json");
     sim::checkVideoOutput(opt.video);  // before the log is read
+    if (opt.view == "3d") gl = render3d::HeadlessGl::create();  // no GL context: GlUnavailable, exit 2
   }
   replay::ReplayOptions options;
   options.replan = opt.replan;
@@ -100,7 +110,7 @@ int run(const Options& opt) {
       std::fflush(stdout);
     };
   const replay::ReplayReport report = replay::replayLog(opt.logs[0], options);
-  if (!opt.video.empty()) return runVideo(opt, report);
+  if (!opt.video.empty()) return runVideo(opt, report, std::move(gl));
   if (opt.json) {
     fmt::print("{}\n", replay::summaryJson(report).dump());
   } else {
@@ -126,11 +136,12 @@ int main(int argc, char** argv) {
       "Exit codes: 0 log read (with --replan: every replanned request reproduced; with --table: at least\n"
       "one finished session), 1 with --replan: a plan differs or nothing could be replanned; with --table:\n"
       "no log has a final session status, 2 bad input (missing or unreadable log, bad flag; with --video also\n"
-      "an unknown video extension, no ffmpeg command on PATH, an output that cannot be written, or ffmpeg\n"
-      "failing), 3 internal error.\n"
+      "an unknown video extension, no ffmpeg command on PATH, an output that cannot be written, ffmpeg\n"
+      "failing, or with --view 3d no GL context), 3 internal error.\n"
       "--video OUT.mp4|OUT.gif draws the session top-down as it happened (docs/distributed.md, 'Session videos'):\n"
       "executions re-simulated from the logged states at real speed (--speed K), pauses between them shortened\n"
-      "to --max-pause seconds and labelled; encoded by the ffmpeg command."};
+      "to --max-pause seconds and labelled; encoded by the ffmpeg command. --view 3d draws MuJoCo's perspective\n"
+      "view instead (headless GL: EGL or OSMesa, GRTC_GL), under the same caption."};
   Options opt;
   app.add_option("log", opt.logs, "the LCM log file (several with --table)")->required();
   app.add_flag("--replan", opt.replan, "re-solve every request with a successful result and compare the plans");
@@ -152,9 +163,12 @@ int main(int argc, char** argv) {
                  "with --video: the longest a pause between executions (planning, guidance) is shown, seconds")
       ->check(CLI::Range(0.0, 60.0))
       ->capture_default_str();
-  app.add_option("--view", opt.view, "with --video: full (robot and shelf) or shelf (magnified)")
-      ->check(CLI::IsMember({"full", "shelf"}))
+  app.add_option("--view", opt.view,
+                 "with --video: full (robot and shelf, top-down), shelf (magnified) or 3d (MuJoCo's perspective view)")
+      ->check(CLI::IsMember({"full", "shelf", "3d"}))
       ->capture_default_str();
+  app.add_flag("--no-shadows", opt.no_shadows,
+               "with --view 3d: no shadows (about half the CPU in software GL, BENCHMARKS.md)");
   app.add_option("--width", opt.width, "with --video: picture width in pixels")
       ->check(CLI::Range(320, 3840))
       ->capture_default_str();

@@ -12,6 +12,7 @@
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
+#include <stdexcept>
 
 #include "ffmpeg_pipe.h"
 #include "grtc/common/errors.h"
@@ -77,12 +78,30 @@ std::string caption1(const VideoSegment& s, double t, double motion_s, const Vid
   return line;
 }
 
+// The default frames: the top-down picture.
+class TopDownFrames : public VideoFrameSource {
+ public:
+  TopDownFrames(const std::shared_ptr<const Scene>& scene, const RenderView& view) : renderer_(scene, view) {}
+  int width() const override { return renderer_.width(); }
+  int height() const override { return renderer_.height(); }
+  const std::vector<uint8_t>& render(const Snapshot& state, const RenderOptions& opts) override {
+    return renderer_.render(state, opts);
+  }
+  void writePng(const std::string& path) const override { renderer_.writePng(path); }
+
+ private:
+  FrameRenderer renderer_;
+};
+
 class FrameWriter {
  public:
   FrameWriter(const std::shared_ptr<const Scene>& scene, const VideoOptions& o, long long frames)
-      : renderer_(scene, o.view), options_(o), frames_(frames), start_(std::chrono::steady_clock::now()) {}
+      : renderer_(o.frames ? o.frames : std::make_shared<TopDownFrames>(scene, o.view)),
+        options_(o),
+        frames_(frames),
+        start_(std::chrono::steady_clock::now()) {}
 
-  FrameRenderer& renderer() { return renderer_; }
+  VideoFrameSource& renderer() { return *renderer_; }
   void attach(detail::FfmpegPipe* pipe) { pipe_ = pipe; }
 
   void frame(const VideoSegment& s, const Snapshot& state, double u, double motion_s, const Pose2& gripper) {
@@ -93,7 +112,10 @@ class FrameWriter {
     ro.caption = {caption1(s, t, motion_s, options_), s.detail};
     ro.trail = trail_;
     ro.target = s.target;
-    pipe_->write(renderer_.render(state, ro));
+    const std::vector<uint8_t>& rgb = renderer_->render(state, ro);
+    if (rgb.size() != 3 * static_cast<size_t>(renderer_->width()) * static_cast<size_t>(renderer_->height()))
+      throw std::logic_error("video: a frame of the wrong size");
+    pipe_->write(rgb);
     ++written_;
     if (options_.progress)
       options_.progress({written_, frames_,
@@ -104,7 +126,7 @@ class FrameWriter {
   double elapsed() const { return std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count(); }
 
  private:
-  FrameRenderer renderer_;
+  std::shared_ptr<VideoFrameSource> renderer_;
   const VideoOptions& options_;
   long long frames_;
   std::chrono::steady_clock::time_point start_;
@@ -150,7 +172,7 @@ double writeSegment(FrameWriter& out, World& world, const VideoSegment& s, long 
 
 // The GIF's palette source: the first state with a target disc and a trail,
 // so that their colours are in the palette before they first appear.
-std::string paletteSource(FrameRenderer& renderer, const VideoSegment& first, const fs::path& dir) {
+std::string paletteSource(VideoFrameSource& renderer, const VideoSegment& first, const fs::path& dir) {
   const std::string path = (dir / fmt::format("grtc-palette-{}.png", getpid())).string();
   RenderOptions ro;
   ro.caption = {"t 0.0 s", "palette"};

@@ -7,7 +7,8 @@
 #      grtc_bridge_safety depend on neither OMPL, MuJoCo nor grtc_planner, and
 #      grtc_bus on nothing of the planner or the physics; the physics, the
 #      planning core and the nodes that do not draw link no GL (grtc_render3d,
-#      grtc_viewer, GLFW: only grtc-scene, the console and grtc-viewer draw).
+#      grtc_viewer, GLFW: only grtc-scene, grtc-replay, the console and
+#      grtc-viewer draw).
 # Usage: check_rules.sh SOURCE_DIR [lines|clock|links]...  (default: all three)
 set -u
 src=${1:?usage: check_rules.sh SOURCE_DIR [lines|clock|links]...}

@@ -8,6 +8,7 @@
 // are one-line errors with exit code 2.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <filesystem>
 #include <numeric>
 
@@ -130,6 +131,52 @@ TEST_F(SessionVideoTest, TheRealGrtcReplayWritesAGifWithProgressLines) {
   const test::Probe p = test::probe(out("session.gif"));
   EXPECT_GT(p.frames, 30);
   EXPECT_LT(fs::file_size(out("session.gif")), 1'000'000u);
+}
+
+// --view 3d: MuJoCo's perspective view (headless GL) of the same session:
+// the frames the layout makes, pictures that are not blank, and the motion.
+TEST_F(SessionVideoTest, TheRealGrtcReplayWritesA3dVideo) {
+  std::string err;
+  ASSERT_EQ(runReplay(*log_ + " --video " + out("session_3d.mp4") + " --view 3d --speed 4 --width 320", err), 0)
+      << err;
+  const replay::SessionVideo v = replay::sessionVideo(*log_);
+  sim::VideoOptions o;
+  o.fps = 10;
+  o.speed = 4;
+  const test::Probe p = test::probe(out("session_3d.mp4"));
+  EXPECT_EQ(p.frames, sim::videoFrameCount(v.segments, o));
+  EXPECT_EQ(p.width, 320);
+  EXPECT_EQ(p.height, 52 + 240) << "the caption band above a 4:3 picture";
+  const std::vector<test::Frame> frames = test::decode(out("session_3d.mp4"), p.width, p.height);
+  ASSERT_EQ(static_cast<long long>(frames.size()), p.frames);
+  const std::array<int, 4> picture{0, 52, p.width, p.height};
+  long long motion_first = -1, motion_last = -1, at = 0;
+  for (const sim::VideoSegment& seg : v.segments) {
+    const long long n = sim::videoFrameCount({seg}, o);
+    if (seg.kind == sim::VideoSegment::Kind::kMotion && motion_first < 0) motion_first = at, motion_last = at + n - 1;
+    at += n;
+  }
+  ASSERT_GE(motion_first, 0);
+  for (const test::Frame& f : {frames.front(), frames.back()}) {
+    double sum = 0, sum2 = 0;
+    for (size_t i = 3 * 52 * static_cast<size_t>(p.width); i < f.size(); ++i) sum += f[i], sum2 += double(f[i]) * f[i];
+    const double n = static_cast<double>(f.size() - 3 * 52 * static_cast<size_t>(p.width));
+    EXPECT_GT(sum2 / n - (sum / n) * (sum / n), 500.0) << "a blank 3D frame";
+  }
+  EXPECT_GT(test::changedPixels(frames[motion_first], frames[motion_last], p.width, picture), 300);
+}
+
+TEST_F(SessionVideoTest, A3dVideoWithoutAGlContextIsAOneLineErrorWithExitCode2) {
+  std::string err;
+  EXPECT_EQ(runReplay(*log_ + " --video " + out("nogl.mp4") + " --view 3d", err,
+                      "env GRTC_GL=egl LIBGL_DRIVERS_PATH=/nonexistent "),
+            2);
+  EXPECT_EQ(err.rfind("grtc-replay: no GL context for the 3D view (GRTC_GL=egl): ", 0), 0u) << err;
+  EXPECT_EQ(std::count(err.begin(), err.end(), '\n'), 1) << err;
+  EXPECT_FALSE(fs::exists(out("nogl.mp4")));
+  EXPECT_FALSE(fs::exists(out("nogl.mp4.part")));
+  EXPECT_EQ(runReplay(*log_ + " --video " + out("top.mp4") + " --no-shadows", err), 2);
+  EXPECT_EQ(err, "grtc-replay: --no-shadows: only with --video OUT --view 3d\n");
 }
 
 TEST_F(SessionVideoTest, BadOutputsAreOneLineErrorsWithExitCode2) {

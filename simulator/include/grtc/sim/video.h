@@ -8,6 +8,7 @@
 // "<out>.part", renamed at the end and removed on any failure.
 #pragma once
 
+#include <cstdint>
 #include <functional>
 #include <memory>
 #include <optional>
@@ -44,6 +45,24 @@ struct VideoSegment {
   bool clear_trail = false;  ///< the gripper's trail starts again here (a new action)
 };
 
+/// What draws a video's frames. The default is the top-down picture of
+/// VideoOptions::view (FrameRenderer); grtc_render3d's VideoFrames3d draws
+/// MuJoCo's 3D view, so that this library needs no GL.
+class VideoFrameSource {
+ public:
+  virtual ~VideoFrameSource() = default;
+  /// Even numbers (what video encoders accept), fixed for the source's life.
+  virtual int width() const = 0;
+  virtual int height() const = 0;
+  /// `state` (a Snapshot of the scene) with `opts`' caption, trail and
+  /// target (its view and path are the top-down picture's own): rows top to
+  /// bottom, 3 bytes (R, G, B) each.
+  virtual const std::vector<uint8_t>& render(const Snapshot& state, const RenderOptions& opts) = 0;
+  /// The last frame as a PNG (a GIF's palette is made from one); throws
+  /// InputError when it cannot be written.
+  virtual void writePng(const std::string& path) const = 0;
+};
+
 struct VideoProgress {
   long long frame = 0, frames = 0;  ///< frames written so far, of all
   double elapsed_s = 0.0;           ///< wall clock since the first frame
@@ -55,6 +74,8 @@ struct VideoOptions {
   double speed = 1.0;  ///< motion plays this many times faster than it ran
   RenderView view = RenderView{-0.45, 1.85, -0.55, 0.55, 380.0};  ///< the full view, 960 px wide
   VideoProgressFn progress;  ///< optional: after every frame
+  /// Optional: draws the frames instead of the top-down picture of `view`.
+  std::shared_ptr<VideoFrameSource> frames;
 };
 
 struct VideoStats {
