@@ -346,7 +346,8 @@ bool ConsoleModel::acceptSuggestion() {
   const grtc_msgs::action_t s = *suggestion_;
   suggestion_shown_ = false;
   if (s.kind == grtc_msgs::action_t::KIND_REACH) return sendReach();
-  return sendPush(s.object, s.target_x, s.target_y);
+  // As suggested, with the session's disc its target was chosen for; 'e' puts it under the operator's.
+  return sendPush(s.object, s.target_x, s.target_y, s.target_radius);
 }
 
 // Mixed initiative: the suggestion's object chosen and the cursor at its

@@ -208,6 +208,7 @@ TEST(ConsoleModelTest, SuggestAndAcceptSendTheSuggestion) {
   s.object = "obj_2";
   s.target_x = 1.487;
   s.target_y = -0.148;
+  s.target_radius = 0.07;  // the session's d/2, whatever the console's disc
   s.reason = "obj_2 and obj_7 block the straight reach; obj_2 first";
   f.model.onSuggestion(s);
   EXPECT_FALSE(f.model.onCommand("accept"));  // not shown yet
@@ -220,6 +221,7 @@ TEST(ConsoleModelTest, SuggestAndAcceptSendTheSuggestion) {
   ASSERT_EQ(f.sent.size(), 1u) << f.model.message();
   EXPECT_EQ(f.sent[0].object, "obj_2");
   EXPECT_DOUBLE_EQ(f.sent[0].target_x, 1.487);
+  EXPECT_DOUBLE_EQ(f.sent[0].target_radius, 0.07);
   EXPECT_EQ(f.sent[0].action_id, 1);  // the console's own ids, not the coordinator's
   EXPECT_EQ(f.sent[0].session_id, "s1");
   // A suggestion for another session is ignored.
