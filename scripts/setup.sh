@@ -10,13 +10,12 @@ PACKAGES=(
   libgtest-dev libcli11-dev nlohmann-json3-dev libfmt-dev libspdlog-dev
   libcairo2-dev iproute2 libncurses-dev tmux
   libsodium-dev  # the lab key: message authentication (crypto_auth)
-  nftables  # scripts/lossy_netns.sh: random loss of UDP packets and IP fragments (the kernel has no netem)
+  nftables  # scripts/lab.sh and scripts/lossy_netns.sh: random loss of UDP packets and IP fragments (no netem here)
   ompl-demos  # ompl_benchmark_statistics: tests read our OMPL benchmark logs with it
   ffmpeg  # session videos (--video): encoding, and ffprobe in the tests
   # The 3D view (grtc_render3d, grtc-viewer): headers of EGL, OSMesa and GLFW; Mesa's
   # software EGL (surfaceless platform) and its driver; Xvfb for the viewer's test.
   libegl-dev libegl-mesa0 libgl1-mesa-dri libosmesa6-dev libglfw3-dev xvfb
-  nftables  # scripts/lab.sh: packet loss on the links of a lab of namespaces
 )
 
 missing=()

@@ -182,7 +182,7 @@ target_link_libraries(worker_tests PRIVATE grtc_worker)
 # The transports, the typed bus (headers, defensive decoding, counts), the
 # fuzzer, the executors' endpoint of the execution protocol on a fake clock.
 grtc_test(bus_tests lcm/bus_test.cc lcm/raw_bus_test.cc lcm/bus_fuzzer_test.cc lcm/wire_strings_test.cc
-  lcm/exec_endpoint_test.cc)
+  lcm/exec_endpoint_test.cc lcm/convert_action_test.cc)
 target_link_libraries(bus_tests PRIVATE grtc_wire grtc_bus_fuzz)
 # The lab key: signing, checking, the window, the e-stop exception, key files.
 grtc_test(auth_tests lcm/auth_test.cc)
@@ -385,7 +385,7 @@ set_tests_properties(architecture_lines_and_clock PROPERTIES TIMEOUT 60 LABELS u
 # The 3D view (simulator/render3d, simulator/viewer; docs/scenes.md "3D pictures"):
 # frames on a headless GL context, grtc-scene render --view 3d with both
 # back-ends and without a GL context, grtc-viewer under Xvfb against a session.
-grtc_test(render3d_tests render3d/view3d_test.cc)
+grtc_test(render3d_tests render3d/view3d_test.cc render3d/video3d_test.cc)
 target_link_libraries(render3d_tests PRIVATE grtc_render3d)
 add_executable(png_probe render3d/png_probe.cc)
 target_link_libraries(png_probe PRIVATE PkgConfig::CAIRO)

@@ -37,7 +37,7 @@ struct GuidedConfig {
   /// was left (8 s on average); a capped failure leaves time for the next action.
   double approach_limit_s = 0.0;
   double push_limit_s = 0.0;
-  double target_diameter_m = 0.2;  ///< d: the push target disc
+  double target_diameter_m = 0.2;  ///< d: the push target disc of actions without a radius of their own
   PlannerKind planner = PlannerKind::kKpiece;
   unsigned seed = 1;               ///< each planning call derives its own seed from it
   double control_duration_s = 1.0;
