@@ -2,3 +2,4 @@
 # cmake/harden_lcm_decoders.cmake). Channels and fields: README.md here.
 file(GLOB GRTC_LCM_FILES CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/*.lcm")
 grtc_lcm_types(grtc_lcmtypes ${GRTC_LCM_FILES})
+add_subdirectory(java)

@@ -16,6 +16,9 @@ PACKAGES=(
   # software EGL (surfaceless platform) and its driver; Xvfb for the viewer's test.
   libegl-dev libegl-mesa0 libgl1-mesa-dri libosmesa6-dev libglfw3-dev xvfb
   nftables  # scripts/lab.sh: packet loss on the links of a lab of namespaces
+  # grtc_msgs.jar, the types for lcm-spy (lcmtypes/java; scripts/spy.sh) and its test:
+  # lcm.jar and a JDK without GUI libraries (about 80 MB to download, 270 MB installed).
+  liblcm-java default-jdk-headless
 )
 
 missing=()

@@ -388,3 +388,29 @@ add_executable(impairer_tests tools/impairer_test.cc)
 target_link_libraries(impairer_tests PRIVATE grtc_impair GTest::gtest_main)
 grtc_warnings(impairer_tests)
 gtest_discover_tests(impairer_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS unit)
+
+# The message types as Java classes (grtc_msgs.jar, lcmtypes/java; lcm-spy):
+# a real session's log and one signed message of every type, each decoded
+# through the jar and re-encoded byte for byte (udpm port 7860). Without a
+# JDK or lcm.jar the jar is not built and the test reports itself skipped.
+add_executable(spy_sample_log tools/spy_sample_log.cc)
+target_link_libraries(spy_sample_log PRIVATE grtc_bus CLI11::CLI11)
+grtc_warnings(spy_sample_log)
+set(spy_check_classes "")
+if(GRTC_MSGS_JAR)
+  set(spy_check_dir "${CMAKE_CURRENT_BINARY_DIR}/java-check")
+  set(spy_check_classes "${spy_check_dir}")
+  add_custom_command(
+    OUTPUT "${spy_check_dir}/GrtcLogCheck.class"
+    COMMAND ${CMAKE_COMMAND} -E make_directory "${spy_check_dir}"
+    COMMAND ${Java_JAVAC_EXECUTABLE} -encoding UTF-8 -cp "${GRTC_MSGS_JAR}:${GRTC_LCM_JAR}" -d "${spy_check_dir}"
+            ${CMAKE_CURRENT_SOURCE_DIR}/tools/java/GrtcLogCheck.java
+    DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/tools/java/GrtcLogCheck.java grtc_msgs_jar
+    COMMENT "javac: GrtcLogCheck (tests of grtc_msgs.jar)"
+    VERBATIM)
+  add_custom_target(spy_log_check ALL DEPENDS "${spy_check_dir}/GrtcLogCheck.class")
+endif()
+add_test(NAME spy_types
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/tools/spy_types_test.sh ${CMAKE_BINARY_DIR} ${GRTC_SOURCE_DIR} 7860
+          "${GRTC_MSGS_JAR}" "${GRTC_LCM_JAR}" "${spy_check_classes}")
+set_tests_properties(spy_types PROPERTIES TIMEOUT 120 RESOURCE_LOCK system_cores LABELS system SKIP_RETURN_CODE 77)
