@@ -19,8 +19,9 @@
 # Debian's /usr/bin/lcm-spy and lcm-logplayer-gui pass -Xincgc, which Java 9 and later
 # refuse ("Unrecognized option"): this script runs their main classes itself.
 # Exit codes: 0 done (the GUI closed), 2 bad input (flag, log file), 3 a package could not
-# be installed or the jar not built or checked, 4 no display (DISPLAY and WAYLAND_DISPLAY unset).
+# be installed or the jar not built or checked, 4 no display (DISPLAY unset: Java's windows need X11).
 set -euo pipefail
+CALLER_DIR=$PWD  # --logplayer LOG is relative to where spy.sh was called from
 cd "$(dirname "$0")/.."
 URL=${LCM_DEFAULT_URL:-"udpm://239.255.76.91:7691?ttl=0"}
 BUILD_DIR=${GRTC_BUILD_DIR:-build}/spy
@@ -35,7 +36,7 @@ while (($#)); do
   case $1 in
     --lcm-url | --logplayer) (($# >= 2)) || die 2 "$1 needs a value" ;;&
     --lcm-url) URL=$2; shift 2 ;;
-    --logplayer) LOG=$2; shift 2 ;;
+    --logplayer) LOG=$2; [[ $LOG == /* ]] || LOG=$CALLER_DIR/$LOG; shift 2 ;;
     --check) CHECK=1; shift ;;
     --no-install) INSTALL=0; shift ;;
     -h | --help) sed -n '2,/^set -euo/p' "$0" | sed '$d; s/^# \{0,1\}//'; exit 0 ;;
@@ -44,7 +45,7 @@ while (($#)); do
 done
 [[ -z $LOG || -r $LOG ]] || die 2 "--logplayer $LOG: cannot read"
 [[ $URL =~ ^(udpm|tcpq|memq|file):// ]] || die 2 "--lcm-url '$URL': not an LCM URL (udpm://GROUP:PORT?ttl=N)"
-((CHECK)) || [[ -n ${DISPLAY:-}${WAYLAND_DISPLAY:-} ]] ||
+((CHECK)) || [[ -n ${DISPLAY:-} ]] ||
   die 4 "no display (DISPLAY is not set): lcm-spy is a window (ssh -X, or --check to build the jar only)"
 
 # --- what is missing, as Debian packages: a file or command each stands for.
