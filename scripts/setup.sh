@@ -16,6 +16,9 @@ PACKAGES=(
   # The 3D view (grtc_render3d, grtc-viewer): headers of EGL, OSMesa and GLFW; Mesa's
   # software EGL (surfaceless platform) and its driver; Xvfb for the viewer's test.
   libegl-dev libegl-mesa0 libgl1-mesa-dri libosmesa6-dev libglfw3-dev xvfb
+  # grtc_msgs.jar, the types for lcm-spy (lcmtypes/java; scripts/spy.sh) and its test:
+  # lcm.jar and a JDK without GUI libraries (about 80 MB to download, 270 MB installed).
+  liblcm-java default-jdk-headless
 )
 
 missing=()
