@@ -35,8 +35,10 @@ struct GuidedConfig {
   /// action (0: none, each may use what T_pushing leaves). Why: on bench_real
   /// a push that sampling found took 0.1 to 5.5 s, a failed one used all that
   /// was left (8 s on average); a capped failure leaves time for the next action.
-  double approach_limit_s = 0.0;
-  double push_limit_s = 0.0;
+  /// 5 s each by measurement (BENCHMARKS.md, issue 12: bench_real quick profile,
+  /// 23/30 at 20.4 s against 21/30 at 22.2 s without, same run).
+  double approach_limit_s = 5.0;
+  double push_limit_s = 5.0;
   double target_diameter_m = 0.2;  ///< d: the push target disc of actions without a radius of their own
   PlannerKind planner = PlannerKind::kKpiece;
   unsigned seed = 1;               ///< each planning call derives its own seed from it

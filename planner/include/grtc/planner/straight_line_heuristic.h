@@ -110,8 +110,9 @@ struct HeuristicConfig {
   /// the gripper backs straight out to `front_gap_m` in front of the shelf
   /// opening, moves there onto the final grasp's axis and drives straight in
   /// (the reach planner's own straight paths include this one). Used when it
-  /// meets strictly fewer objects than the line it replaces.
-  bool via_front_lines = false;
+  /// meets strictly fewer objects than the line it replaces. On: BENCHMARKS.md,
+  /// issue 12 (bench_real 21/30 at 24.9 s against 19/30 at 31.4 s, same run).
+  bool via_front_lines = true;
   double front_gap_m = 0.06;
   /// (j) Targets stay out of the reach lines of the last `remembered_lines`
   /// decisions too (a penalty, TargetScoreWeights::remembered_line, not a
