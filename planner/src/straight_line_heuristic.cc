@@ -541,6 +541,10 @@ std::optional<HighLevelAction> StraightLineHeuristic::nextImproved(
       if (other.end_clear && other.blockers.size() < best.blockers.size()) best = std::move(other);
     }
   }
+  // The line (i) replaced and its note: tried when no blocker of the line via
+  // the front can be moved (bench/scene_02: the line via the front met one
+  // object fewer, none of them movable, where the direct line's first blocker was).
+  std::optional<std::pair<ReachSweep, std::string>> replaced;
   if (c.via_front_lines && !best.blockers.empty()) {
     // (i) The same grasps reached via the front of the shelf: used when one
     // meets strictly fewer objects (ties: the yaw nearest the direct one).
@@ -564,6 +568,7 @@ std::optional<HighLevelAction> StraightLineHeuristic::nextImproved(
         chosen = std::move(other);
     }
     if (chosen && chosen->blockers.size() < best.blockers.size()) {
+      replaced.emplace(best, line_note);
       line_note += fmt::format(" (via the front of the shelf, final yaw {:.2f}: {} objects in the way, not {})",
                                chosen->end_gripper.yaw, chosen->blockers.size(), best.blockers.size());
       best = std::move(*chosen);
@@ -598,6 +603,38 @@ std::optional<HighLevelAction> StraightLineHeuristic::nextImproved(
   }
 
   std::vector<std::string> passed_over;
+  for (;;) {
+    if (std::optional<HighLevelAction> a = pushABlocker(world, decision_.sweep, failed, line_note, stream, passed_over))
+      return a;
+    if (!replaced) break;
+    // Line (i) had no movable blocker: the line it replaced, remembered instead.
+    passed_over.push_back("no blocker of the line via the front can be moved");
+    decision_.sweep = std::move(replaced->first);
+    line_note = std::move(replaced->second);
+    replaced.reset();
+    if (c.remembered_lines > 0) lines_.back().second = decision_.sweep;
+    if (decision_.sweep.blockers.empty()) {
+      decision_.reason = fmt::format("{}; nothing meets the straight reach (final yaw {:.2f}{}): reach",
+                                     fmt::join(passed_over, "; "), decision_.sweep.end_gripper.yaw, line_note);
+      return HighLevelAction::reach();
+    }
+  }
+  decision_.reason = fmt::format("{}", fmt::join(passed_over, "; "));
+  if (c.reach_when_exhausted) {
+    // The reach planner may still push past the clutter (robot-object contact
+    // is allowed); better than ending the session without trying.
+    decision_.reason += "; no blocker can be moved: reach anyway";
+    return HighLevelAction::reach();
+  }
+  return std::nullopt;
+}
+
+std::optional<HighLevelAction> StraightLineHeuristic::pushABlocker(const sim::World& world, const ReachSweep& s,
+                                                                   std::map<int, std::vector<Pose2>>& failed,
+                                                                   const std::string& line_note, uint64_t stream,
+                                                                   std::vector<std::string>& passed_over) {
+  const HeuristicConfig& c = config_;
+  const sim::Scene& scene = world.scene();
   for (int index : s.blockers) {
     const std::string& name = scene.objects()[index].name;
     const std::vector<Pose2>& avoid = failed[index];
@@ -621,13 +658,6 @@ std::optional<HighLevelAction> StraightLineHeuristic::nextImproved(
       passed_over.push_back(noTargetReason(name, t));
     }
     if (!c.try_next_blocker) break;
-  }
-  decision_.reason = fmt::format("{}", fmt::join(passed_over, "; "));
-  if (c.reach_when_exhausted) {
-    // The reach planner may still push past the clutter (robot-object contact
-    // is allowed); better than ending the session without trying.
-    decision_.reason += "; no blocker can be moved: reach anyway";
-    return HighLevelAction::reach();
   }
   return std::nullopt;
 }

@@ -33,6 +33,7 @@ HeuristicConfig paperConfig() {
 HeuristicConfig improvedDirectConfig() {
   HeuristicConfig c;
   c.alternative_yaw_offsets_rad.clear();
+  c.via_front_lines = false;  // the direct line only
   return c;
 }
 
@@ -285,12 +286,13 @@ TEST(HeuristicEndPose, GoalAtTheBackWallGetsAStraightInLineWhoseGraspClearsTheSh
   EXPECT_TRUE(robotTouchesShelf(world, old.lastDecision().sweep.end_base));
 }
 
-// Rule (i), off by default: on bench_real/scene_10 (goal 6 mm from the back
-// wall) the clear straight line from the start meets five objects; backing
-// out and driving straight in along the grasp axis meets two.
+// Rule (i): on bench_real/scene_10 (goal 6 mm from the back wall) the clear
+// straight line from the start meets five objects; backing out and driving
+// straight in along the grasp axis meets two.
 TEST(HeuristicEndPose, ViaTheFrontMeetsFewerObjectsWhereTheDiagonalCrossesTheClutter) {
   sim::World world(benchRealScene(10));
   HeuristicConfig c;
+  c.via_front_lines = false;
   StraightLineHeuristic straight(c, 1);
   ASSERT_TRUE(straight.next(world, {}));
   EXPECT_FALSE(straight.lastDecision().sweep.via_front);
@@ -306,6 +308,22 @@ TEST(HeuristicEndPose, ViaTheFrontMeetsFewerObjectsWhereTheDiagonalCrossesTheClu
   double min_x = 1e9;
   for (const Pose2& b : s.volume.poses()) min_x = std::min(min_x, sim::gripperPoseOf(world.scene(), b).x);
   EXPECT_LT(min_x, world.scene().shelf().x_min);
+}
+
+// Rule (i) falls back to the line it replaced when none of its own blockers
+// can be moved: on bench/scene_02 the line via the front meets only obj_3,
+// which has no approachable target; the direct line's first blocker, obj_2,
+// has one (without the fallback the heuristic said "reach anyway" at once).
+TEST(HeuristicEndPose, ViaTheFrontGivesWayWhenNoneOfItsBlockersCanBeMoved) {
+  sim::World world(benchScene(2));
+  StraightLineHeuristic h(HeuristicConfig{}, 1);
+  const std::optional<HighLevelAction> a = h.next(world, {});
+  ASSERT_TRUE(a);
+  EXPECT_FALSE(a->isReach()) << h.lastReason();
+  EXPECT_EQ(a->object, "obj_2") << h.lastReason();
+  EXPECT_FALSE(h.lastDecision().sweep.via_front);
+  EXPECT_NE(h.lastReason().find("no blocker of the line via the front can be moved"), std::string::npos)
+      << h.lastReason();
 }
 
 // Rule (g) on every bundled scene: whenever some clear grasp exists, the

@@ -26,6 +26,7 @@
 #include <cstdint>
 #include <deque>
 #include <memory>
+#include <map>
 #include <optional>
 #include <string>
 #include <vector>
@@ -217,6 +218,12 @@ class StraightLineHeuristic : public ActionSource {
   /// (ReachSweep::end_clear false when no such pose was found; the nominal one
   /// is then kept).
   ReachSweep clearSweepWithYaw(const sim::World& world, double final_yaw, bool via_front = false) const;
+  /// (b), (c): a push of the first blocker of `s` that has a target (kept out
+  /// of its `failed` targets); each one passed over is said in `passed_over`.
+  std::optional<HighLevelAction> pushABlocker(const sim::World& world, const ReachSweep& s,
+                                              std::map<int, std::vector<Pose2>>& failed,
+                                              const std::string& line_note, uint64_t stream,
+                                              std::vector<std::string>& passed_over);
 
   /// Searches a target for object `index` clear of `sweep` by the variant's
   /// rule; never within target_radius_m of a point in `avoid` (next() passes
