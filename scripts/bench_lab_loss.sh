@@ -51,7 +51,7 @@ for scene in $SCENES; do
       rm -rf "$dir"
       scripts/lab.sh --scene "$scene" --workers "$WORKERS" --loss "$level" --port "$PORT" --run-dir "$dir" \
         -- --seed "$seed" --time-limit 60 --push-time-limit 10 --json >"$dir.stdout" 2>"$dir.stderr"
-      result="$dir/coordinator.out"
+      result="$dir.stdout"  # lab.sh prints the coordinator's stdout (--json) at the end
       ok=$(num success "$result")
       t=$(num planning_time_s "$result")
       r=$(sed -nE 's/.*"resends":\{[^}]*"total":([0-9]+).*/\1/p' "$result" 2>/dev/null)

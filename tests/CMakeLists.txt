@@ -150,7 +150,7 @@ set(guide_cli $<TARGET_FILE:grtc-guide>)
 set(easy ${GRTC_SOURCE_DIR}/scenes/easy.xml)
 grtc_cli_test(guide_unknown_source --stderr "^grtc-guide: unknown action source 'oracle'" 2
   ${guide_cli} --scene ${easy} --source oracle --time-limit 5)
-grtc_cli_test(guide_with_negative_push_limit --stderr "^grtc-guide: approach and push limits must be at least 0 s .0: none., got 0 and -2" 2
+grtc_cli_test(guide_with_negative_push_limit --stderr "^grtc-guide: approach and push limits must be at least 0 s .0: none., got 5 and -2" 2
   ${guide_cli} --scene ${easy} --with push_limit_s=-2 --time-limit 5)
 grtc_cli_test(guide_with_unknown_option --stderr "^grtc-guide: --with: unknown option 'foo'" 2
   ${guide_cli} --scene ${easy} --with foo=1 --time-limit 5)
