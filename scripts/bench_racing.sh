@@ -7,7 +7,10 @@
 # recorded guidance for scenes/bench/scene_02.xml; its approach is sampled too
 # (and raced), so each seed pushes from the approach state its approach found;
 # a session whose approach failed has no push and is left out of the medians.
-# The session stops after the push (no reach).
+# The session stops after the push: no reach, and no reach probe or reach
+# beside the actions (--reach-probe 0), which would take the second worker's core.
+# Push planning is capped at 5 s within T_pushing (GuidedConfig::push_limit_s):
+# --push-time-limit above 5 censors at 5 s.
 #   scripts/bench_racing.sh [--seeds N] [--push-time-limit S] [--port P]
 # Prints one line per seed and the medians (for BENCHMARKS.md).
 set -euo pipefail
@@ -40,7 +43,7 @@ run_session() {  # race seed -> "approach_s push_s ok failed_phase"
   local w2=$!
   local out
   out=$("$BIN"/planner/grtc-coordinator --source "scripted:$WORK/push.jsonl" --planner rrt --no-direct \
-    --race "$1" --seed "$2" --min-workers 2 --time-limit 120 --push-time-limit "$PUSH_LIMIT" \
+    --race "$1" --seed "$2" --min-workers 2 --reach-probe 0 --time-limit 120 --push-time-limit "$PUSH_LIMIT" \
     --log-dir "$WORK" --json 2>/dev/null || true)
   kill -TERM "$sim" "$w1" "$w2"; wait "$sim" "$w1" "$w2" 2>/dev/null || true
   # The first (only) action: push_s is the time to the push's accepted plan.
