@@ -466,6 +466,7 @@ TEST(HeuristicImproved, RememberedLinesKeepTargetsOutOfTheEarlierCorridor) {
     for (int remembered : {0, 2}) {
       HeuristicConfig c = improvedDirectConfig();
       c.remembered_lines = remembered;
+      c.predict_next_line = false;  // rule (j) alone: (k) also keeps targets out of L0 here
       StraightLineHeuristic h(c, seed);
       sim::World world(scene);
       const auto first = h.next(world, {});

@@ -130,8 +130,10 @@ struct HeuristicConfig {
   /// session's retreat) along its -x, and the next line runs from there to the
   /// same grasp. Candidates whose disc meets that line are passed over, up to
   /// `max_next_line_checks` of them; when every one checked is, the best of
-  /// those is proposed. Off: no better in the measurement (docs/issue12_measurements.md).
-  bool predict_next_line = false;
+  /// those is proposed. On since the 5 s push caps and the lines via the front:
+  /// bench_real 13/18 against 10/18 on its six hardest scenes in one run
+  /// (BENCHMARKS.md, issue 12, 2026-12-20); off before (docs/issue12_measurements.md).
+  bool predict_next_line = true;
   double predicted_retreat_m = 0.15;
   int max_next_line_checks = 20;
   TargetScoreWeights weights;
