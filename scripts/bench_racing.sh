@@ -9,15 +9,16 @@
 # a session whose approach failed has no push and is left out of the medians.
 # The session stops after the push: no reach, and no reach probe or reach
 # beside the actions (--reach-probe 0), which would take the second worker's core.
-# Push planning is capped at 5 s within T_pushing (GuidedConfig::push_limit_s):
-# --push-time-limit above 5 censors at 5 s.
+# Push planning stops after 5 s whatever T_pushing is (GuidedConfig::push_limit_s),
+# while an unsolved push counts as --push-time-limit in the medians: keep it at 5
+# (the default) so that the censoring value is the time actually planned.
 #   scripts/bench_racing.sh [--seeds N] [--push-time-limit S] [--port P]
 # Prints one line per seed and the medians (for BENCHMARKS.md).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 BIN=${GRTC_BUILD_DIR:-build}
 SEEDS=15
-PUSH_LIMIT=30
+PUSH_LIMIT=5
 PORT=7751
 SCENE=scenes/bench/scene_02.xml
 while (($#)); do
