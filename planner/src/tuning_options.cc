@@ -40,11 +40,14 @@ void applyTuningOptions(const std::string& options, HeuristicConfig& hc, GuidedC
     else if (key == "remembered_lines") hc.remembered_lines = static_cast<int>(value);
     else if (key == "via_front_lines") hc.via_front_lines = value != 0;
     else if (key == "predict_next_line") hc.predict_next_line = value != 0;
+    else if (key == "more_candidates_when_filtered") hc.more_candidates_when_filtered = value != 0;
+    else if (key == "candidates") hc.candidates = static_cast<int>(value);
+    else if (key == "max_approach_checks") hc.max_approach_checks = static_cast<int>(value);
     else
       throw InputError(fmt::format("{}: unknown option '{}' (reach_probe_s, short_blocked_probes, "
                                    "blocked_probe_sampling_s, blocked_probe_paths, reach_probe_share, reach_attempt_s, "
                                    "retreat_m, approach_limit_s, push_limit_s, retries_per_object, remembered_lines, via_front_lines, "
-                                   "predict_next_line)",
+                                   "predict_next_line, more_candidates_when_filtered, candidates, max_approach_checks)",
                                    what, key));
   }
   validate(gc);

@@ -658,6 +658,7 @@ TEST(HeuristicApproachFilter, ObjectPressedAgainstAWallIsPassedOver) {
     history.push_back({HighLevelAction::push("free", 1.3, 0.1 + 0.05 * i), false, "push", "timeout"});
   HeuristicConfig c = improvedDirectConfig();
   c.reach_when_exhausted = false;
+  c.more_candidates_when_filtered = false;  // one batch: the near targets, all away from the wall
   StraightLineHeuristic h(c, 1);
   EXPECT_FALSE(h.next(world, history)) << h.lastReason();
   EXPECT_GT(h.lastDecision().filtered, 0);
@@ -671,6 +672,15 @@ TEST(HeuristicApproachFilter, ObjectPressedAgainstAWallIsPassedOver) {
   ASSERT_TRUE(doomed && !doomed->isReach()) << raw.lastReason();
   EXPECT_EQ(doomed->object, "pressed");
   EXPECT_FALSE(approachable(world, *doomed));
+  // (h) More batches reach the whole shelf: a push along the wall towards the
+  // front, approached from behind, is one that can be done.
+  c.more_candidates_when_filtered = true;
+  StraightLineHeuristic deeper(c, 1);
+  const auto along = deeper.next(world, history);
+  ASSERT_TRUE(along && !along->isReach()) << deeper.lastReason();
+  EXPECT_EQ(along->object, "pressed");
+  EXPECT_TRUE(approachable(world, *along)) << deeper.lastReason();
+  EXPECT_LT(along->x, o.x) << deeper.lastReason();
 }
 
 // The paper variant keeps drawing past unapproachable targets, but no
@@ -692,7 +702,8 @@ TEST(HeuristicApproachFilter, PaperGivesUpOnAnUnapproachableBlockerQuickly) {
   EXPECT_FALSE(h.next(world, {}));
   const double ms = std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
   EXPECT_EQ(h.lastDecision().filtered, h.config().max_approach_checks);
-  EXPECT_NE(h.lastReason().find("no target for pressed with an approach state: 100 without one"),
+  EXPECT_NE(h.lastReason().find(fmt::format("no target for pressed with an approach state: {} without one",
+                                            h.config().max_approach_checks)),
             std::string::npos)
       << h.lastReason();
   EXPECT_LT(ms, 2000.0);
@@ -749,29 +760,33 @@ TEST(HeuristicApproachFilter, BenchFirstProposalsCanBeApproached) {
   EXPECT_GT(pushes, 50);
 }
 
-// Rule (h), off by default: on bench_real/scene_09 (goal against the right
-// wall, two objects in a row in front of it along that wall), with seed 2,
-// none of the first 40 candidates of either blocker can be approached. One
-// batch gives up on each after 40 checks; more batches go on to
-// max_approach_checks (and here find nothing either: pushing a wall-hugging
-// object out of the corridor needs the gripper in the wall). Deterministic.
-TEST(HeuristicApproachFilter, MoreBatchesCheckUpToTheLimitWhenTheFirstHasNone) {
+// Rule (h): on bench_real/scene_09 (goal against the right wall, two objects
+// in a row in front of it along that wall), with seed 3, none of the first 40
+// candidates of either blocker can be approached. One batch gives up on each
+// after 40 checks and proposes a reach (a session that failed in 60 s); more
+// batches find a push that can be approached (sessions that then succeeded,
+// BENCHMARKS.md run E). Deterministic.
+TEST(HeuristicApproachFilter, MoreBatchesFindAnApproachableTargetWhereTheFirstHasNone) {
   sim::World world(benchRealScene(9));
   HeuristicConfig one;
-  one.clear_end_pose = false;  // the nominal line's blockers (rule g moves the line a little)
-  HeuristicConfig more = one;
-  more.more_candidates_when_filtered = true;
-  StraightLineHeuristic h1(one, 2);
+  one.more_candidates_when_filtered = false;
+  StraightLineHeuristic h1(one, 3);
   const auto a1 = h1.next(world, {});
   ASSERT_TRUE(a1);
   EXPECT_TRUE(a1->isReach()) << h1.lastReason();
   EXPECT_EQ(h1.lastDecision().filtered, 2 * one.candidates) << h1.lastReason();
-  StraightLineHeuristic h(more, 2);
+  const HeuristicConfig more;  // the default
+  ASSERT_TRUE(more.more_candidates_when_filtered);
+  StraightLineHeuristic h(more, 3);
   const auto a = h.next(world, {});
   ASSERT_TRUE(a);
-  EXPECT_TRUE(a->isReach()) << h.lastReason();
-  EXPECT_EQ(h.lastDecision().filtered, 2 * more.max_approach_checks) << h.lastReason();
-  StraightLineHeuristic again(more, 2);
+  ASSERT_FALSE(a->isReach()) << h.lastReason();
+  EXPECT_TRUE(approachable(world, *a)) << h.lastReason();
+  EXPECT_GT(h.lastDecision().filtered, one.candidates) << h.lastReason();
+  EXPECT_LE(h.lastDecision().filtered, 2 * more.max_approach_checks) << h.lastReason();
+  std::printf("scene_09 seed 3: %s after %d filtered: %s\n", describe(*a).c_str(), h.lastDecision().filtered,
+              h.lastReason().c_str());
+  StraightLineHeuristic again(more, 3);
   again.next(world, {});
   EXPECT_EQ(again.lastReason(), h.lastReason());
 }

@@ -76,7 +76,7 @@ struct HeuristicConfig {
   // with default ApproachParams: keep `approach` equal to the session's.
   bool require_approach_state = true;
   ApproachParams approach;       ///< as the session's approachStates() call
-  int max_approach_checks = 100;  ///< per object search: failed checks before giving up on it
+  int max_approach_checks = 300;  ///< per object search: failed checks before giving up on it (100 until run E)
   // Improved variant only.
   int candidates = 40;            ///< feasible draws scored per target
   double target_radius_m = 0.1;   ///< the session's success disc (d / 2)
@@ -104,9 +104,10 @@ struct HeuristicConfig {
   /// (h) When every scored candidate of a blocker lacks an approaching state,
   /// draw another batch (whole shelf after near_draws) while max_approach_checks
   /// and max_draws allow, instead of giving up on the object after one batch.
-  /// Off: on the scenes where one batch found nothing (bench_real/scene_09's
-  /// wall-hugging blockers) the further batches found nothing either.
-  bool more_candidates_when_filtered = false;
+  /// On since run E (BENCHMARKS.md): on bench_real/scene_09's wall-hugging
+  /// blockers one batch of 40 found nothing with seeds 2 and 3 (sessions that
+  /// failed), later batches a push that opened the reach (3/3).
+  bool more_candidates_when_filtered = true;
   /// (i) Besides each straight line, the same grasp reached "via the front":
   /// the gripper backs straight out to `front_gap_m` in front of the shelf
   /// opening, moves there onto the final grasp's axis and drives straight in
