@@ -14,6 +14,7 @@
 #include "grtc/common/errors.h"
 #include "grtc/planner/push_problem.h"
 #include "grtc/planner/straight_line_heuristic.h"
+#include "grtc/planner/tuning_options.h"
 #include "grtc/sim/grasp.h"
 #include "grtc/sim/scene_generator.h"
 #include "support/test_scenes.h"
@@ -809,6 +810,30 @@ TEST(HeuristicConfigCheck, RejectsOutOfRangeValues) {
   EXPECT_THROW(StraightLineHeuristic(c, 1), InputError);
   EXPECT_EQ(StraightLineHeuristic(paperConfig(), 1).name(), "straight-line-paper");
   EXPECT_EQ(StraightLineHeuristic(HeuristicConfig{}, 1).name(), "straight-line-improved");
+}
+
+// The named options of grtc-bench's grtc-heuristic-with and grtc-guide --with.
+TEST(HeuristicTuningOptions, SetsTheSearchKeysAndRejectsBadOnes) {
+  HeuristicConfig hc;
+  GuidedConfig gc;
+  applyTuningOptions("more_candidates_when_filtered=0+candidates=20+max_approach_checks=50+predict_next_line=0", hc,
+                     gc, "test");
+  EXPECT_FALSE(hc.more_candidates_when_filtered);
+  EXPECT_EQ(hc.candidates, 20);
+  EXPECT_EQ(hc.max_approach_checks, 50);
+  EXPECT_FALSE(hc.predict_next_line);
+  try {
+    applyTuningOptions("max_approach_checks=0", hc, gc, "--with");
+    ADD_FAILURE() << "max_approach_checks=0 accepted";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("max_approach_checks"), std::string::npos) << e.what();
+  }
+  try {
+    applyTuningOptions("candidates=many", hc, gc, "--with");
+    ADD_FAILURE() << "candidates=many accepted";
+  } catch (const InputError& e) {
+    EXPECT_EQ(std::string(e.what()), "--with: candidates: 'many' is not a number");
+  }
 }
 
 TEST(HeuristicTiming, NextIsFastOnTheBenchScenes) {
