@@ -375,11 +375,12 @@ grtc_cli_test(robot_sim_bad_timeout --stderr "^grtc-robot-sim: --command-timeout
 # --- end grtc-robot-sim tests ------------------------------------------------
 
 # Architecture rules (issue 13): the layers in the link graph, the clock
-# interface and the 500-line limit in the process libraries.
+# interface, the 500-line limit in the process libraries, every message type
+# documented and in lcm-spy's sample log.
 add_test(NAME architecture_links COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/architecture/check_rules.sh ${GRTC_SOURCE_DIR} links)
 set_tests_properties(architecture_links PROPERTIES TIMEOUT 120 LABELS unit)
 add_test(NAME architecture_lines_and_clock
-  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/architecture/check_rules.sh ${GRTC_SOURCE_DIR} lines clock)
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/architecture/check_rules.sh ${GRTC_SOURCE_DIR} lines clock messages)
 set_tests_properties(architecture_lines_and_clock PROPERTIES TIMEOUT 60 LABELS unit)
 
 # The 3D view (simulator/render3d, simulator/viewer; docs/scenes.md "3D pictures"):

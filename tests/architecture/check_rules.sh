@@ -8,12 +8,15 @@
 #      grtc_bus on nothing of the planner or the physics; the physics, the
 #      planning core and the nodes that do not draw link no GL (grtc_render3d,
 #      grtc_viewer, GLFW: only grtc-scene, grtc-replay, the console and
-#      grtc-viewer draw).
-# Usage: check_rules.sh SOURCE_DIR [lines|clock|links]...  (default: all three)
+#      grtc-viewer draw);
+#   4. every message type (lcmtypes/*.lcm but header_t) has a row in the
+#      channel table and a section of its own in lcmtypes/README.md, and a
+#      message in tests/tools/spy_sample_log.cc (so lcm-spy's test decodes it).
+# Usage: check_rules.sh SOURCE_DIR [lines|clock|links|messages]...  (default: all four)
 set -u
 src=${1:?usage: check_rules.sh SOURCE_DIR [lines|clock|links]...}
 shift
-checks=${*:-lines clock links}
+checks=${*:-lines clock links messages}
 cd "$src" || exit 2
 # The libraries of the processes (nodes and their bus); mains and the
 # planning core are not in this list.
@@ -68,7 +71,19 @@ for check in $checks; do
         fi
       done
       ;;
-    *) echo "check_rules: unknown check '$check' (lines, clock, links)"; exit 2 ;;
+    messages)
+      for f in lcmtypes/*.lcm; do
+        t=$(basename "$f" .lcm)
+        [ "$t" = header_t ] && continue
+        grep -q "^| \`GRTC_[A-Z_]*\`.* | \`$t\` |" lcmtypes/README.md ||
+          { echo "check_rules: $t: no row in the channel table of lcmtypes/README.md"; failed=1; }
+        grep -q "^### \`$t\`" lcmtypes/README.md ||
+          { echo "check_rules: $t: no section '### \`$t\`' in lcmtypes/README.md"; failed=1; }
+        grep -q "\b$t\b" tests/tools/spy_sample_log.cc ||
+          { echo "check_rules: $t: no message in tests/tools/spy_sample_log.cc"; failed=1; }
+      done
+      ;;
+    *) echo "check_rules: unknown check '$check' (lines, clock, links, messages)"; exit 2 ;;
   esac
 done
 [ $failed -eq 0 ] && echo "check_rules: $checks: ok"
