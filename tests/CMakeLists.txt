@@ -216,6 +216,10 @@ grtc_cli_test(replay_two_logs_without_table --stderr "^grtc-replay: 2 logs given
 grtc_cli_test(replay_table_missing_log --stderr "^grtc-replay: log /nonexistent/x.lcm: no such file" 2
   ${replay_cli} --table /nonexistent/x.lcm)
 grtc_cli_test(replay_table_not_a_log 1 ${replay_cli} --table ${GRTC_SOURCE_DIR}/scenes/easy.xml)
+grtc_cli_test(replay_missing_key --stderr "^grtc-replay: lab key /nonexistent/k: cannot open" 2
+  ${replay_cli} --key /nonexistent/k ${GRTC_SOURCE_DIR}/scenes/easy.xml)
+grtc_cli_test(replay_key_with_table --stderr "^grtc-replay: --key: not with --table or --video" 2
+  ${replay_cli} --table --key /nonexistent/k ${GRTC_SOURCE_DIR}/scenes/easy.xml)
 grtc_cli_test(replay_table_bad_by --stderr "^grtc-replay: --by: unknown grouping 'worker'" 2
   ${replay_cli} --table --by worker ${GRTC_SOURCE_DIR}/scenes/easy.xml)
 grtc_cli_test(replay_table_with_replan --stderr "^grtc-replay: --table: cannot be combined" 2

@@ -9,10 +9,12 @@
 
 #include <cstdio>
 #include <filesystem>
+#include <cstdlib>
 #include <memory>
 
 #include "grtc/common/errors.h"
 #include "grtc/common/tool_main.h"
+#include "grtc/messaging/auth.h"
 #include "grtc/replay/session_replay.h"
 #include "grtc/replay/session_table.h"
 #include "grtc/render3d/headless_gl.h"
@@ -36,6 +38,7 @@ struct Options {
   std::string view = "full";
   int width = 960;
   bool no_shadows = false;
+  std::string key_file;  ///< --key: check every event's tag with the lab key
 };
 
 // --video: the session drawn as it happened (replay/session_video.h), then
@@ -91,6 +94,8 @@ int runTable(const Options& opt) {
 
 int run(const Options& opt) {
   requirePositive(opt.time_factor, "--time-factor");
+  if (!opt.key_file.empty() && (opt.table || !opt.video.empty()))
+    throw InputError("--key: not with --table or --video (they do not check tags)");
   if (opt.table) return runTable(opt);
   if (opt.logs.size() != 1)
     throw InputError(fmt::format("{} logs given: give one log, or --table for several", opt.logs.size()));
@@ -102,6 +107,8 @@ int run(const Options& opt) {
     if (opt.view == "3d") gl = render3d::HeadlessGl::create();  // no GL context: GlUnavailable, exit 2
   }
   replay::ReplayOptions options;
+  if (opt.video.empty() && (!opt.key_file.empty() || std::getenv("GRTC_KEY_FILE")))
+    options.key = msg::labAuth(opt.key_file).key;  // InputError for a bad key file
   options.replan = opt.replan;
   options.replan_time_factor = opt.time_factor;
   if (!opt.json)
@@ -167,6 +174,9 @@ int main(int argc, char** argv) {
                  "with --video: full (robot and shelf, top-down), shelf (magnified) or 3d (MuJoCo's perspective view)")
       ->check(CLI::IsMember({"full", "shelf", "3d"}))
       ->capture_default_str();
+  app.add_option("--key", opt.key_file,
+                 "the lab key the session ran with (default: $GRTC_KEY_FILE): events without a tag it verifies are "
+                 "counted unauthenticated and not believed (timeline, --stats, --json, --replan)");
   app.add_flag("--no-shadows", opt.no_shadows,
                "with --view 3d: no shadows (about half the CPU in software GL, BENCHMARKS.md)");
   app.add_option("--width", opt.width, "with --video: picture width in pixels")

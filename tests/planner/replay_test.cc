@@ -8,6 +8,7 @@
 #include <sstream>
 
 #include "grtc/common/errors.h"
+#include "grtc/messaging/auth.h"
 #include "grtc/messaging/channels.h"
 #include "grtc/messaging/convert.h"
 #include "grtc/messaging/validate.h"
@@ -50,11 +51,13 @@ class LogWriter {
     e.data = const_cast<uint8_t*>(b.data());
     EXPECT_EQ(file_.writeEvent(&e), 0);
   }
-  /// Fills the header (sender, next seq of that sender, time) and writes.
+  /// Fills the header (sender, next seq of that sender, time) and writes,
+  /// signed with `key` when one is given (as a Bus with a lab key sends it).
   template <class T>
-  void put(const std::string& channel, T m, const std::string& sender, double t_s) {
+  void put(const std::string& channel, T m, const std::string& sender, double t_s, const msg::LabKey* key = nullptr) {
     m.header = {sender, ++seq_[sender], kT0 + static_cast<int64_t>(t_s * 1e6)};
-    raw(channel, encode(m), t_s);
+    const Bytes b = encode(m);
+    raw(channel, key ? msg::signDatagram(*key, channel, b.data(), b.size()) : b, t_s);
   }
   void garbage(double t_s) {
     raw(ch::kPlanRequest, {0xde, 0xad, 0xbe, 0xef, 1, 2, 3, 4, 5, 6, 7, 8, 9}, t_s);  // wrong fingerprint
@@ -315,6 +318,51 @@ TEST_F(ReplayTest, FailedResultsAreNotReplanned) {
   EXPECT_EQ(replanLine(r.replans[0]), "s1/0/reach/1 (reach): not replanned (cancelled)");
   EXPECT_EQ(r.exitCode(), kExitNoSolution);  // nothing could be replanned
   EXPECT_TRUE(timelineHas(r, "failed (cancelled)"));
+}
+
+// With the lab key (grtc-replay --key) a log is read as the live bus reads
+// it: a session status without a tag, or with one made by another key, is
+// counted and not believed; without the key the forged outcome would be.
+TEST_F(ReplayTest, WithTheLabKeyUnauthenticatedEventsAreCountedNotBelieved) {
+  const msg::LabKey lab = msg::LabKey::generate(), other = msg::LabKey::generate();
+  const std::string p = path("signed");
+  {
+    LogWriter log(p);
+    const grtc_msgs::scene_t scene = sceneMessage();
+    log.put(ch::kScene, scene, "sim-test", 0.0, &lab);
+    grtc_msgs::session_status_t status{};
+    status.session_id = "s1", status.scene_id = scene.scene_id, status.state = "succeeded";
+    status.source = "scripted:x", status.session_budget_s = 300, status.session_elapsed_s = 4.5;
+    log.put(ch::kSessionStatus, status, "coordinator-test", 1.0, &lab);
+    grtc_msgs::session_status_t forged = status;
+    forged.state = "failed", forged.failure_reason = "timeout";
+    log.put(ch::kSessionStatus, forged, "coordinator-test", 2.0);          // no tag
+    log.put(ch::kSessionStatus, forged, "coordinator-test", 3.0, &other);  // another key's tag
+  }
+  const ReplayReport believed = replayLog(p);
+  EXPECT_FALSE(believed.authenticated);
+  EXPECT_EQ(believed.unauthenticated, 0);
+  EXPECT_EQ(believed.outcome.state, "failed");
+  EXPECT_TRUE(summaryJson(believed)["unauthenticated"].is_null());
+
+  ReplayOptions options;
+  options.key = std::make_shared<const msg::LabKey>(lab);
+  const ReplayReport r = replayLog(p, options);
+  EXPECT_TRUE(r.authenticated);
+  EXPECT_EQ(r.events, 4);
+  EXPECT_EQ(r.unauthenticated, 2);
+  EXPECT_EQ(r.accepted, 2);
+  EXPECT_EQ(r.outcome.state, "succeeded");
+  EXPECT_NE(summaryLine(r).find("tags checked with the lab key: 2 unauthenticated"), std::string::npos)
+      << summaryLine(r);
+  EXPECT_EQ(summaryJson(r)["unauthenticated"], 2);
+  EXPECT_NE(statsTable(r).find("| unauthenticated |"), std::string::npos) << statsTable(r);
+  EXPECT_EQ(statsTable(believed).find("unauthenticated"), std::string::npos) << statsTable(believed);
+  const auto status_stats = std::find_if(r.channels.begin(), r.channels.end(),
+                                         [](const ChannelStats& c) { return c.channel == ch::kSessionStatus; });
+  ASSERT_NE(status_stats, r.channels.end());
+  EXPECT_EQ(status_stats->unauthenticated, 2);
+  EXPECT_EQ(status_stats->first_problem, "no authentication code");
 }
 
 TEST_F(ReplayTest, GarbageOnlyIsCountedNotReplanned) {

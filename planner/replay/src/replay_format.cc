@@ -16,20 +16,24 @@ std::string timelineText(const ReplayReport& r) {
 
 std::string statsTable(const ReplayReport& r) {
   auto rate = [&](long long n) { return r.duration_s > 0 ? fmt::format("{:.2f}", n / r.duration_s) : std::string("-"); };
+  // The unauthenticated column only when tags were checked (--key).
+  auto unauth = [&](long long n) { return r.authenticated ? fmt::format(" {} |", n) : std::string(); };
   std::string out = fmt::format("Log {}: {} events over {:.1f} s.\n\n", r.path, r.events, r.duration_s);
-  out += "| channel | type | messages | malformed | invalid | duplicate | bytes | mean B | max B | msg/s |\n";
-  out += "|---|---|--:|--:|--:|--:|--:|--:|--:|--:|\n";
+  out += fmt::format("| channel | type | messages | malformed | invalid | duplicate |{} bytes | mean B | max B | msg/s |\n",
+                     r.authenticated ? " unauthenticated |" : "");
+  out += fmt::format("|---|---|--:|--:|--:|--:|{}--:|--:|--:|--:|\n", r.authenticated ? "--:|" : "");
   ChannelStats total;
   for (const ChannelStats& c : r.channels) {
-    out += fmt::format("| {} | {} | {} | {} | {} | {} | {} | {:.0f} | {} | {} |\n", msg::printable(c.channel),
+    out += fmt::format("| {} | {} | {} | {} | {} | {} |{} {} | {:.0f} | {} | {} |\n", msg::printable(c.channel),
                        c.type.empty() ? "(unknown)" : c.type, c.messages, c.malformed, c.invalid, c.duplicate,
-                       c.bytes, c.meanBytes(), c.max_bytes, rate(c.messages));
+                       unauth(c.unauthenticated), c.bytes, c.meanBytes(), c.max_bytes, rate(c.messages));
     total.messages += c.messages, total.malformed += c.malformed, total.invalid += c.invalid;
-    total.duplicate += c.duplicate, total.bytes += c.bytes, total.max_bytes = std::max(total.max_bytes, c.max_bytes);
+    total.duplicate += c.duplicate, total.unauthenticated += c.unauthenticated, total.bytes += c.bytes;
+    total.max_bytes = std::max(total.max_bytes, c.max_bytes);
   }
-  out += fmt::format("| all | | {} | {} | {} | {} | {} | {:.0f} | {} | {} |\n", total.messages, total.malformed,
-                     total.invalid, total.duplicate, total.bytes, total.meanBytes(), total.max_bytes,
-                     rate(total.messages));
+  out += fmt::format("| all | | {} | {} | {} | {} |{} {} | {:.0f} | {} | {} |\n", total.messages, total.malformed,
+                     total.invalid, total.duplicate, unauth(total.unauthenticated), total.bytes, total.meanBytes(),
+                     total.max_bytes, rate(total.messages));
   return out;
 }
 
@@ -53,6 +57,7 @@ std::string summaryLine(const ReplayReport& r) {
       "{} requests, {} results ({} successful), {} cancels, {} exec requests, {} workers",
       r.path, r.events, r.duration_s, r.malformed, r.invalid, r.duplicate, r.unknown_channel, r.scenes.size(),
       r.requests.size(), r.results, r.successes, r.cancels, r.exec_requests, r.workers.size());
+  if (r.authenticated) out += fmt::format("; tags checked with the lab key: {} unauthenticated, not believed", r.unauthenticated);
   if (r.outcome.seen)
     out += msg::printable(fmt::format("; outcome: {}{}", r.outcome.state,
                                       r.outcome.failure_reason.empty() ? "" : " (" + r.outcome.failure_reason + ")"));
@@ -78,6 +83,7 @@ nlohmann::json summaryJson(const ReplayReport& r) {
                         {"malformed", c.malformed},
                         {"invalid", c.invalid},
                         {"duplicate", c.duplicate},
+                        {"unauthenticated", r.authenticated ? json(c.unauthenticated) : json(nullptr)},
                         {"bytes", c.bytes},
                         {"mean_bytes", c.meanBytes()},
                         {"max_bytes", c.max_bytes},
@@ -92,6 +98,7 @@ nlohmann::json summaryJson(const ReplayReport& r) {
             {"malformed", r.malformed},
             {"invalid", r.invalid},
             {"duplicate", r.duplicate},
+            {"unauthenticated", r.authenticated ? json(r.unauthenticated) : json(nullptr)},
             {"unknown_channel", r.unknown_channel},
             {"channels", channels},
             {"scenes", scenes},

@@ -69,7 +69,7 @@ constexpr double kHeartbeatTimeoutS = 2.0;
 // One pass over a log: decodes each event for its channel's type and builds the report.
 class Reader {
  public:
-  explicit Reader(ReplayReport& report) : r_(report) {
+  Reader(ReplayReport& report, std::shared_ptr<const msg::LabKey> key) : r_(report), key_(std::move(key)) {
     add<grtc_msgs::scene_t>(ch::kScene, &Reader::onScene);
     add<grtc_msgs::world_state_t>(ch::kWorldState, &Reader::onWorldState);
     add<grtc_msgs::action_t>(ch::kAction, &Reader::onAction);
@@ -109,6 +109,14 @@ class Reader {
     if (!e.data) {
       ++cs.malformed, ++r_.malformed;
       return;
+    }
+    if (key_) {
+      // As the live bus (auth.h): without a verified tag it is not believed.
+      if (const std::string why = msg::authProblem(*key_, channel, e.data, e.size); !why.empty()) {
+        if (cs.first_problem.empty()) cs.first_problem = why;
+        ++cs.unauthenticated, ++r_.unauthenticated;
+        return;
+      }
     }
     it->second.decode(*this, e, cs, t);
   }
@@ -323,6 +331,7 @@ class Reader {
   };
 
   ReplayReport& r_;
+  std::shared_ptr<const msg::LabKey> key_;  ///< null: tags not checked
   int64_t first_utime_ = 0;
   std::map<std::string, Decoder> decoders_;
   std::map<std::string, ChannelStats> stats_;
@@ -425,7 +434,8 @@ ReplayReport replayLog(const std::string& path, const ReplayOptions& options) {
   ReplayReport report;
   report.path = path;
   report.replan_requested = options.replan;
-  Reader reader(report);
+  report.authenticated = options.key != nullptr;
+  Reader reader(report, options.key);
   {
     const msg::Subscription every = log.subscribe(".*", [&reader](const msg::RawMessage& e) { reader.read(e); });
     while (log.handle(0) > 0) {

@@ -23,6 +23,7 @@
 #include <string_view>
 #include <vector>
 
+#include "grtc/messaging/auth.h"
 #include "grtc/messaging/validate.h"
 #include "grtc/messaging/convert.h"
 #include "grtc_msgs/plan_request_t.hpp"
@@ -44,6 +45,10 @@ struct ReplayOptions {
   double replan_time_factor = 1.0;
   /// Optional: called after each request is replanned (or found not replannable).
   std::function<void(const ReplanOutcome&)> on_replan;
+  /// The lab key the session ran with (grtc-replay --key): events whose tag it
+  /// does not verify are counted unauthenticated and not believed, as the live
+  /// bus refuses them. Null: tags are not checked.
+  std::shared_ptr<const msg::LabKey> key;
 };
 
 /// One channel of the log.
@@ -52,6 +57,7 @@ struct ChannelStats {
   std::string type;  ///< grtc_msgs type name; "" for a channel that is not a GRTC channel
   long long messages = 0;  ///< every event on the channel, bad ones included
   long long malformed = 0, invalid = 0, duplicate = 0;
+  long long unauthenticated = 0;  ///< with ReplayOptions::key: no tag, or one the key does not verify
   long long bytes = 0, max_bytes = 0;
   std::string first_problem;  ///< why the first malformed or invalid event was refused
   double meanBytes() const { return messages ? static_cast<double>(bytes) / static_cast<double>(messages) : 0.0; }
@@ -120,6 +126,8 @@ struct ReplayReport {
   FinalWorldState final_world;
   long long events = 0;  ///< every event read
   long long accepted = 0, malformed = 0, invalid = 0, duplicate = 0, unknown_channel = 0;
+  long long unauthenticated = 0;  ///< with ReplayOptions::key (ChannelStats::unauthenticated)
+  bool authenticated = false;     ///< tags were checked (a key was given)
   double duration_s = 0.0;  ///< first to last event
   std::vector<ChannelStats> channels;  ///< by channel name
   std::vector<TimelineEntry> timeline;
