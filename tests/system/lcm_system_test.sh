@@ -23,7 +23,8 @@
 #                grtc-bus-fuzz --mutate with another key republishes a bit-flipped copy of every
 #                datagram (forged codes on well-formed messages) and an unsigned grtc-bus-fuzz
 #                floods every channel: the session succeeds, every node drops the forgeries as
-#                unauthenticated, the coordinator registers no phantom worker
+#                unauthenticated, the coordinator registers no phantom worker, and grtc-replay
+#                --key counts the logged forgeries unauthenticated and replays the session's outcome
 set -uo pipefail
 MODE=$1 BUILD=$2 SRC=$3 PORT=$4
 export LCM_DEFAULT_URL="udpm://239.255.76.91:$PORT?ttl=0"
@@ -281,6 +282,14 @@ case $MODE in
     ups=$(grep -o "worker [^ ]* (host [^,]*, pid [0-9]*) is up" "$WORK/coordinator.log" | sort -u)
     [[ $(wc -l <<<"$ups") -eq 2 ]] || fail "workers up: $ups"
     for pid in "${WORKER_PIDS[@]}"; do grep -q "pid $pid) is up" <<<"$ups" || fail "worker $pid not up: $ups"; done
+    # The session log holds the forgeries as they arrived; read with the key,
+    # they are counted and left out, and the outcome is the session's.
+    LOG=$(ls "$WORK"/test-auth*.lcmlog 2>/dev/null | head -n 1)
+    [[ -n "$LOG" ]] || fail "no session log in $WORK"
+    env -u GRTC_KEY_FILE "$BUILD"/planner/grtc-replay "$LOG" --key "$WORK/lab.key" --json >"$WORK/replay.json" \
+      2>"$WORK/replay.log" || fail "grtc-replay --key failed: $(cat "$WORK/replay.log")"
+    grep -qE '"unauthenticated":[1-9][0-9]*' "$WORK/replay.json" || fail "grtc-replay --key counted no unauthenticated event"
+    grep -q '"state":"succeeded"' "$WORK/replay.json" || fail "grtc-replay --key: outcome not succeeded: $(head -c 600 "$WORK/replay.json")"
     ;;
   *) echo "unknown mode $MODE" >&2; exit 2 ;;
 esac
