@@ -164,17 +164,27 @@ bool Bridge::sessionCurrent(const Clock::time_point& now) const {
 }
 
 void Bridge::onEstop(const grtc_msgs::estop_t& m) {
+  // Every ENGAGE halts (it is never filtered), but the status goes out only
+  // when something changed: a flood of ENGAGEs (a stuck button, a hostile
+  // sender: ENGAGE needs no key) must not become a flood of statuses. The
+  // periodic status still says "latched" at its own rate.
+  bool changed = false;
   if (m.command == grtc_msgs::estop_t::COMMAND_ENGAGE) {
     if (backend_->begun()) backend_->halt();
     limiter_.reset();
     if (!estop_latched_) spdlog::warn("E-STOP engaged by {}: {}", m.header.sender_id, m.reason.empty() ? "(no reason)" : m.reason);
+    changed = !estop_latched_;
     estop_latched_ = true;
-    if (active_ && active_->phase == Phase::kRunning) stop("estop");
+    if (active_ && active_->phase == Phase::kRunning) {
+      stop("estop");
+      changed = true;
+    }
   } else if (estop_latched_) {
     estop_latched_ = false;
+    changed = true;
     spdlog::warn("e-stop reset by {}: {}", m.header.sender_id, m.reason.empty() ? "(no reason)" : m.reason);
   }
-  publishBridgeStatus();
+  if (changed) publishBridgeStatus();
 }
 
 // ---- accepting a plan (the endpoint's runner) ----

@@ -20,6 +20,7 @@
 #include "grtc/messaging/channels.h"
 #include "grtc/messaging/convert.h"
 #include "grtc/sim_server/sim_server.h"
+#include "grtc_msgs/bridge_status_t.hpp"
 #include "grtc_msgs/estop_t.hpp"
 
 namespace grtc {
@@ -232,6 +233,29 @@ TEST_F(BridgeTest, EstopHaltsAtOnceAndLatchesUntilReset) {
   const auto again = execute(request("again", forward(0.05, 0.5)));
   ASSERT_TRUE(again);
   EXPECT_EQ(again->state, exec_status_t::STATE_DONE) << again->reason;
+}
+
+// ENGAGE needs no key and is never filtered: 200 of them while latched halt
+// every time but add no status of their own (the periodic one, 4 Hz, says
+// "latched"); before, each was answered with a status.
+TEST_F(BridgeTest, AFloodOfEngagesIsNotAFloodOfStatuses) {
+  startBridge({}, [](BridgeConfig& c) { c.pace = 1.0; });
+  ASSERT_TRUE(pollUntil([&] { return bridge_->currentSession() == "session-1"; }));
+  int statuses = 0;
+  bool latched_seen = false;
+  const auto sub = coordinator_->subscribe<grtc_msgs::bridge_status_t>(
+      ch::kBridgeStatus, [&](const grtc_msgs::bridge_status_t& m) { ++statuses, latched_seen = m.state == grtc_msgs::bridge_status_t::STATE_ESTOP; });
+  grtc_msgs::estop_t stop{};
+  stop.command = grtc_msgs::estop_t::COMMAND_ENGAGE;
+  stop.reason = "flood";
+  coordinator_->publish(ch::kEstop, stop);
+  ASSERT_TRUE(pollUntil([&] { return latched_seen; }));  // the change is reported at once
+  statuses = 0;
+  for (int i = 0; i < 200; ++i) coordinator_->publish(ch::kEstop, stop);
+  pollFor(0.5);
+  EXPECT_TRUE(bridge_->estopLatched());
+  EXPECT_GE(statuses, 1);  // the periodic status goes on
+  EXPECT_LE(statuses, 4) << "statuses in 0.5 s after 200 ENGAGEs";
 }
 
 TEST_F(BridgeTest, WatchdogStopsTheRobotWhenTheCoordinatorFallsSilent) {
