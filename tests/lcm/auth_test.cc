@@ -181,25 +181,50 @@ TEST_F(AuthTest, TruncatedAndUnsignedAreUnauthenticated) {
   EXPECT_EQ(heard_.back(), "worker-phantom");
 }
 
-TEST_F(AuthTest, ReplayIsDuplicateThenOutsideTheWindowUnauthenticated) {
+TEST_F(AuthTest, ReplayIsDuplicateThenBeforeTheStartOrOutsideTheWindowUnauthenticated) {
   const Bytes good = signedHeartbeat();
   ASSERT_EQ(heard_.size(), 1u);
   sendRaw(good);  // the same datagram again: the receiver remembers it
   EXPECT_EQ(counts().duplicate, 1);
-  // The receiver restarts within the window: its de-duplication is gone, the capture is still recent.
-  receiver_clock_.advanceSeconds(29);
+  // The receiver restarts soon after (within before_start, 5 s): its
+  // de-duplication is gone and the capture is recent: heard once more.
+  receiver_clock_.advanceSeconds(4);
   restartReceiver();
   sendRaw(good);
-  EXPECT_EQ(heard_.size(), 2u) << "within the window a restarted node hears a capture once more";
-  // ... and later: outside the window.
-  receiver_clock_.advanceSeconds(2);
+  EXPECT_EQ(heard_.size(), 2u) << "within 5 s of the capture a restarted node hears it once more";
+  // Restarted later, still within the 30 s window: published before this
+  // node started, so a capture.
+  receiver_clock_.advanceSeconds(25);
   restartReceiver();
+  {
+    LogCapture log;
+    sendRaw(good);
+    EXPECT_EQ(heard_.size(), 2u);
+    EXPECT_EQ(counts().unauthenticated, 1);
+    EXPECT_NE(log.text().find("published 29.0 s before this process started"), std::string::npos) << log.text();
+  }
+  // Past the window, the window refuses it too (here alone).
+  receiver_clock_.advanceSeconds(2);
+  BusAuth forgetful = authWith(1);
+  forgetful.before_start = std::chrono::seconds(60);  // only the window is left to refuse it
+  restartReceiver(forgetful);
   LogCapture log;
   sendRaw(good);
   EXPECT_EQ(heard_.size(), 2u);
   EXPECT_EQ(counts().unauthenticated, 1);
   EXPECT_NE(log.text().find("outside the 30 s window"), std::string::npos) << log.text();
   EXPECT_NE(log.text().find("unauthenticated"), std::string::npos) << log.text();
+}
+
+// A restarted node hears what was published after it started, also from a
+// sender whose clock is a little behind (up to before_start).
+TEST_F(AuthTest, FreshMessagesAfterARestartAreHeardFromASlowClockToo) {
+  receiver_clock_.advanceSeconds(100);
+  sender_clock_.advanceSeconds(97);  // 3 s behind the receiver
+  restartReceiver();
+  signedHeartbeat();
+  EXPECT_EQ(heard_.size(), 1u);
+  EXPECT_EQ(counts().unauthenticated, 0);
 }
 
 TEST_F(AuthTest, WindowHoldsBothWaysAndIsConfigurable) {

@@ -27,11 +27,23 @@ void logToStderr(const std::string& role) {
 }
 
 Bus::Bus(std::shared_ptr<RawBus> raw, std::string sender_id, const Clock& clock, BusAuth auth)
-    : raw_(std::move(raw)), sender_id_(std::move(sender_id)), clock_(clock), auth_(std::move(auth)) {}
+    : raw_(std::move(raw)),
+      sender_id_(std::move(sender_id)),
+      clock_(clock),
+      auth_(std::move(auth)),
+      started_utime_(clock_.wallUtime()) {}
 
 std::string Bus::outsideWindow(int64_t utime) const {
   const int64_t now = clock_.wallUtime();
   const int64_t window = auth_.window.count();
+  // Everything that matters is re-sent with a fresh header (periodic states,
+  // re-sent requests), so what was published well before this process
+  // started is a capture, not news.
+  if (utime < started_utime_ - auth_.before_start.count())
+    return fmt::format("published {:.1f} s before this process started, more than the {:g} s allowed (a replay to a "
+                       "restarted node, or clocks not in sync)",
+                       static_cast<double>(started_utime_ - utime) / 1e6,
+                       static_cast<double>(auth_.before_start.count()) / 1e6);
   if (utime >= now - window && utime <= now + window) return "";
   return fmt::format("published {:.1f} s {} this clock, outside the {:g} s window (a replay, or clocks not in sync)",
                      std::abs(static_cast<double>(utime - now)) / 1e6, utime < now ? "before" : "after",

@@ -78,6 +78,11 @@ struct BusAuth {
   /// of the receiver's wall clock: an old capture replayed to a node that
   /// restarted (its de-duplication forgotten) is refused.
   std::chrono::microseconds window = std::chrono::seconds(30);
+  /// ... and only if it was published no more than this before the receiving
+  /// Bus was made: a capture from before a node restarted is refused, though
+  /// within the window. A sender whose clock runs more than this behind is
+  /// heard once its clock passes the node's start.
+  std::chrono::microseconds before_start = std::chrono::seconds(5);
   /// Set by labAuth: the Bus says once, when first used (after the main has
   /// checked its flags), which key it uses or "no lab key: ...".
   bool announce = false;

@@ -14,7 +14,9 @@
 // With a lab key (auth.h), publish() signs, and before anything else a
 // datagram without a tag the key verifies -> "unauthenticated" (never
 // decoded); after validation a signed header whose utime is outside the
-// window of this bus's wall clock -> "unauthenticated" too. The one
+// window of this bus's wall clock, or published more than
+// BusAuth::before_start before this bus was made (a capture replayed to a
+// restarted node, whose de-duplication is gone) -> "unauthenticated" too. The one
 // exception: an e-stop ENGAGE (estop_t COMMAND_ENGAGE on GRTC_ESTOP) is
 // obeyed signed or not, and an unsigned one never enters de-duplication (a
 // forged one cannot make a later genuine one look old); a RESET must be
@@ -234,6 +236,7 @@ class Bus {
   std::string sender_id_;
   const Clock& clock_;
   BusAuth auth_;
+  int64_t started_utime_;  ///< the wall clock when this bus was made (BusAuth::before_start)
   std::atomic<bool> announced_{false};
   std::mutex publish_mutex_;
   int64_t seq_ = 0;
