@@ -9,7 +9,6 @@
 
 #include <cstdio>
 #include <filesystem>
-#include <cstdlib>
 #include <memory>
 
 #include "grtc/common/errors.h"
@@ -107,8 +106,8 @@ int run(const Options& opt) {
     if (opt.view == "3d") gl = render3d::HeadlessGl::create();  // no GL context: GlUnavailable, exit 2
   }
   replay::ReplayOptions options;
-  if (opt.video.empty() && (!opt.key_file.empty() || std::getenv("GRTC_KEY_FILE")))
-    options.key = msg::labAuth(opt.key_file).key;  // InputError for a bad key file
+  // --key, else $GRTC_KEY_FILE, else none (null: tags not checked); InputError for a bad key file.
+  if (opt.video.empty()) options.key = msg::labAuth(opt.key_file).key;
   options.replan = opt.replan;
   options.replan_time_factor = opt.time_factor;
   if (!opt.json)

@@ -14,7 +14,7 @@
 #      message in tests/tools/spy_sample_log.cc (so lcm-spy's test decodes it).
 # Usage: check_rules.sh SOURCE_DIR [lines|clock|links|messages]...  (default: all four)
 set -u
-src=${1:?usage: check_rules.sh SOURCE_DIR [lines|clock|links]...}
+src=${1:?usage: check_rules.sh SOURCE_DIR [lines|clock|links|messages]...}
 shift
 checks=${*:-lines clock links messages}
 cd "$src" || exit 2

@@ -244,7 +244,10 @@ TEST_F(BridgeTest, AFloodOfEngagesIsNotAFloodOfStatuses) {
   int statuses = 0;
   bool latched_seen = false;
   const auto sub = coordinator_->subscribe<grtc_msgs::bridge_status_t>(
-      ch::kBridgeStatus, [&](const grtc_msgs::bridge_status_t& m) { ++statuses, latched_seen = m.state == grtc_msgs::bridge_status_t::STATE_ESTOP; });
+      ch::kBridgeStatus, [&](const grtc_msgs::bridge_status_t& m) {
+        ++statuses;
+        latched_seen = m.state == grtc_msgs::bridge_status_t::STATE_ESTOP;
+      });
   grtc_msgs::estop_t stop{};
   stop.command = grtc_msgs::estop_t::COMMAND_ENGAGE;
   stop.reason = "flood";

@@ -236,7 +236,7 @@ class Bus {
   std::string sender_id_;
   const Clock& clock_;
   BusAuth auth_;
-  int64_t started_utime_;  ///< the wall clock when this bus was made (BusAuth::before_start)
+  const int64_t started_utime_;  ///< the wall clock when this bus was made (BusAuth::before_start)
   std::atomic<bool> announced_{false};
   std::mutex publish_mutex_;
   int64_t seq_ = 0;
